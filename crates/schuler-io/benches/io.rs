@@ -2,6 +2,9 @@
 //! mode (`../shared/bench/ref_strapdown.c`, `cref txt IN OUT`, which strtod-parses the same
 //! 7-column file and fprintf's 10 fields per sample), run alternately in the same process.
 //!
+//! The streaming reader ([`ImuReader`], blocks of [`BLOCK_ROWS`] samples) is timed in the same
+//! rounds as the whole-file reader on the same files, and must be no slower.
+//!
 //! `cargo bench -p schuler-io [-- LINES]`. The workload is research/performance.md's: a
 //! stationary IMU at 200 Hz, level, heading north, lat 30 deg, exact increments.
 
@@ -11,11 +14,14 @@ use std::process::Command;
 use std::time::Instant;
 
 use schuler_io::{
-    read_imu, read_imu_with, write_imu_csv, ImuFormat, ImuKind, ImuRecords, NavRow, NavWriter,
-    ReadOptions,
+    read_imu, read_imu_with, write_imu_csv, ImuBlock, ImuFormat, ImuKind, ImuReader, ImuRecords,
+    NavRow, NavWriter, ReadOptions,
 };
 
 const ROUNDS: usize = 3;
+
+/// Block sizes of the streaming reader: a small one and the navigator CLI's.
+const BLOCK_ROWS: [usize; 2] = [1000, 65_536];
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -47,6 +53,50 @@ fn write_text(path: &Path, n: usize) {
         text.push('\n');
     }
     std::fs::write(path, text).unwrap();
+}
+
+/// Read `path` with the streaming reader in blocks of `max_rows`; the number of samples.
+fn read_blocks(path: &Path, options: &ReadOptions, max_rows: usize) -> usize {
+    let mut reader = ImuReader::open(path, options).unwrap();
+    let mut block = ImuBlock::new();
+    loop {
+        let n = reader.read_block(&mut block, max_rows).unwrap();
+        if n == 0 {
+            break;
+        }
+        black_box(&block);
+    }
+    reader.rows_read()
+}
+
+/// Whole-file and block-wise reads of `path`, alternated over [`ROUNDS`]: the whole-file
+/// times and, per [`BLOCK_ROWS`], the block times.
+fn whole_and_blocks(path: &Path, options: &ReadOptions, n: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut whole = Vec::new();
+    let mut blocks = vec![Vec::new(); BLOCK_ROWS.len()];
+    for _ in 0..ROUNDS {
+        whole.push(time(|| black_box(read_imu_with(path, options).unwrap())).0);
+        for (times, max_rows) in blocks.iter_mut().zip(BLOCK_ROWS) {
+            let (s, count) = time(|| read_blocks(path, options, max_rows));
+            assert_eq!(count, n);
+            times.push(s);
+        }
+    }
+    (whole, blocks)
+}
+
+/// Print the block-wise figures of `what` next to the whole-file one.
+fn print_blocks(what: &str, n: usize, whole: &[f64], blocks: &[Vec<f64>]) {
+    let whole = median(whole.to_vec());
+    for (times, max_rows) in blocks.iter().zip(BLOCK_ROWS) {
+        let s = median(times.clone());
+        println!(
+            "{what}, ImuReader blocks of {max_rows}: {s:.3} s, {:.2} M lines/s ({:.2}x the \
+             whole-file read)",
+            n as f64 / s / 1e6,
+            whole / s
+        );
+    }
 }
 
 fn time<T>(f: impl FnOnce() -> T) -> (f64, T) {
@@ -137,6 +187,11 @@ fn main() {
     let mut c_load = Vec::new();
     let mut c_loop = Vec::new();
     let mut imu = None;
+    let text_options = ReadOptions {
+        format: ImuFormat::Text,
+        ..ReadOptions::default()
+    };
+    let mut text_blocks = vec![Vec::new(); BLOCK_ROWS.len()];
     for _ in 0..ROUNDS {
         if let Some(binary) = &cref {
             let (load, lp) = run_c_reference(binary, &text, &dir.join("cref-out.txt"));
@@ -146,6 +201,11 @@ fn main() {
         let (s, records) = time(|| read_imu(&text, ImuFormat::Text, None).unwrap());
         rust_text.push(s);
         imu = Some(records);
+        for (times, max_rows) in text_blocks.iter_mut().zip(BLOCK_ROWS) {
+            let (s, count) = time(|| read_blocks(&text, &text_options, max_rows));
+            assert_eq!(count, n);
+            times.push(s);
+        }
     }
     let imu = imu.unwrap();
     assert_eq!(imu.len(), n);
@@ -156,6 +216,7 @@ fn main() {
         lines_per_s / 1e6,
         lines_per_s * 60.0 / 1e6
     );
+    print_blocks("read text", n, &rust_text, &text_blocks);
     if !c_load.is_empty() {
         println!(
             "C reference txt-mode parse (fread + strtod): {:.3} s, {:.2} M lines/s; Rust/C \
@@ -172,30 +233,28 @@ fn main() {
         "write_imu_csv: {s:.3} s, {:.2} M rows/s",
         n as f64 / s / 1e6
     );
-    let csv_times: Vec<f64> = (0..ROUNDS)
-        .map(|_| time(|| black_box(read_imu(&csv, ImuFormat::Csv, None).unwrap())).0)
-        .collect();
+    let csv_options = ReadOptions {
+        format: ImuFormat::Csv,
+        ..ReadOptions::default()
+    };
+    let (csv_times, csv_blocks) = whole_and_blocks(&csv, &csv_options, n);
     println!(
         "read contract CSV: {:.3} s, {:.2} M lines/s",
         median(csv_times.clone()),
-        n as f64 / median(csv_times) / 1e6
+        n as f64 / median(csv_times.clone()) / 1e6
     );
+    print_blocks("read contract CSV", n, &csv_times, &csv_blocks);
     let gz = dir.join("imu.txt.gz");
     let status = Command::new("gzip").arg("-kf").arg(&text).status();
     if status.map(|s| s.success()).unwrap_or(false) {
-        let options = ReadOptions {
-            format: ImuFormat::Text,
-            ..ReadOptions::default()
-        };
-        let gz_times: Vec<f64> = (0..ROUNDS)
-            .map(|_| time(|| black_box(read_imu_with(&gz, &options).unwrap())).0)
-            .collect();
+        let (gz_times, gz_blocks) = whole_and_blocks(&gz, &text_options, n);
         println!(
             "read text, gzip ({:.1} MB): {:.3} s, {:.2} M lines/s",
             std::fs::metadata(&gz).unwrap().len() as f64 / 1e6,
             median(gz_times.clone()),
-            n as f64 / median(gz_times) / 1e6
+            n as f64 / median(gz_times.clone()) / 1e6
         );
+        print_blocks("read text, gzip", n, &gz_times, &gz_blocks);
     }
 
     let rows = nav_rows(&imu);

@@ -2,13 +2,14 @@
 //! one row per sample, body FRD, SI. The header tells increments, rates and pulse counts
 //! apart.
 
-use crate::axes::AxisConvention;
-use crate::collect::{Collector, Declared};
-use crate::error::{Error, Result};
-use crate::fields::{check_whole, Layout, Separator};
-use crate::records::{shorten, ImuFormat, ImuKind, ImuRecords, ReadOptions};
 use std::path::Path;
 
+use crate::axes::AxisConvention;
+use crate::checks::Declared;
+use crate::error::{Error, Result};
+use crate::fields::{check_whole, Layout, Separator};
+use crate::reader::{ParseRow, Sample, Start};
+use crate::records::{shorten, ImuKind, ReadOptions};
 use crate::source::{At, Lines};
 
 /// Columns of an increments CSV: time \[s\], `delta_theta_b` \[rad\], `delta_v_b` \[m/s\].
@@ -221,13 +222,14 @@ fn parse_quantum(comment: &str, at: At) -> Result<Option<(&'static str, [f64; 3]
     Ok(Some((key, quantum)))
 }
 
-/// Read a contract IMU CSV from `lines`, whose body axes are `axes`.
-pub(crate) fn read(
-    mut lines: Lines,
+/// Read the comments and the header row of a contract IMU CSV from `lines`, whose body axes
+/// are `axes`, up to its first data line.
+pub(crate) fn start(
+    lines: &mut Lines,
     path: &Path,
     axes: AxisConvention,
     options: &ReadOptions,
-) -> Result<ImuRecords> {
+) -> Result<Start> {
     let mut gyro_quantum = None;
     let mut accel_quantum = None;
     let (header, header_row) = loop {
@@ -290,51 +292,73 @@ pub(crate) fn read(
         names: file_names,
         hint: ROW_HINT,
     };
-    let c = header.column_of_slot;
-    let mut collector = Collector::new(axes);
-    while let Some((line, row)) = lines.next_content_line(b'#')? {
-        let at = At { path, row };
-        let v = layout.parse(line, at)?;
-        let mut gyro = [v[c[1]], v[c[2]], v[c[3]]];
-        let mut accel = [v[c[4]], v[c[5]], v[c[6]]];
-        if let Some((gq, aq)) = &scale {
-            check_whole(&gyro, &names[1..4], at)?;
-            check_whole(&accel, &names[4..7], at)?;
-            for i in 0..3 {
-                gyro[i] *= gq[i];
-                accel[i] *= aq[i];
-            }
-        }
-        collector.push(at, v[c[0]], gyro, accel)?;
-    }
     let declared = match header.declares {
         Declares::Increments => Declared {
             kind,
-            row: header_row,
+            row: Some(header_row),
             says: "the header says increments (dtheta_*, dv_*)",
             hint: "if the columns hold rates [rad/s, m/s^2], rename them \
                    t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z",
         },
         Declares::Rates => Declared {
             kind,
-            row: header_row,
+            row: Some(header_row),
             says: "the header says rates (gyro_*, accel_*)",
             hint: "if the columns hold increments [rad, m/s], rename them \
                    t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z",
         },
         Declares::Counts => Declared {
             kind,
-            row: header_row,
+            row: Some(header_row),
             says: "the header says pulse counts (increments once multiplied by the quanta)",
             hint: "check accel_quantum_mps: it is the velocity change per count [m/s], not an \
                    acceleration",
         },
     };
-    collector.finish(
-        path,
-        ImuFormat::Csv,
+    Ok(Start {
         declared,
-        options.magnitude_check,
-        None,
-    )
+        initial: None,
+        rows: crate::reader::Rows::Csv(Rows {
+            layout,
+            column_of_slot: header.column_of_slot,
+            names,
+            scale,
+        }),
+    })
+}
+
+/// The data lines of a contract IMU CSV, once its header is read.
+pub(crate) struct Rows {
+    layout: Layout<'static, 7>,
+    /// The column of each slot (t, gyro xyz, accel xyz).
+    column_of_slot: [usize; 7],
+    /// The header's names by slot.
+    names: &'static [&'static str; 7],
+    /// The gyro and accelerometer quanta of the file's axes, for pulse counts.
+    scale: Option<([f64; 3], [f64; 3])>,
+}
+
+impl ParseRow for Rows {
+    const COMMENT: u8 = b'#';
+
+    #[inline]
+    fn parse(&mut self, line: &str, at: At) -> Result<Sample> {
+        let v = self.layout.parse(line, at)?;
+        let c = self.column_of_slot;
+        let mut gyro = [v[c[1]], v[c[2]], v[c[3]]];
+        let mut accel = [v[c[4]], v[c[5]], v[c[6]]];
+        if let Some((gq, aq)) = &self.scale {
+            check_whole(&gyro, &self.names[1..4], at)?;
+            check_whole(&accel, &self.names[4..7], at)?;
+            for i in 0..3 {
+                gyro[i] *= gq[i];
+                accel[i] *= aq[i];
+            }
+        }
+        Ok(Sample {
+            t: v[c[0]],
+            gyro,
+            accel,
+        })
+    }
 }

@@ -190,8 +190,9 @@ impl Error {
 
 /// Something a reader found suspicious but could read: a gap in time, a row that looks odd.
 ///
-/// Warnings are collected in [`crate::ImuRecords::warnings`]; the caller decides whether to
-/// print them, log them or refuse the data.
+/// Warnings are collected in [`crate::ImuRecords::warnings`], or handed out by
+/// [`crate::ImuReader::take_warnings`] as they are found; the caller decides whether to print
+/// them, log them or refuse the data.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Warning {
     /// 1-based line of the file.

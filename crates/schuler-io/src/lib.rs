@@ -13,7 +13,14 @@
 //! `delta_v_b = ∫ f_b dt` \[m/s\] over it; a pulse count `N` times its quantum `q` is an
 //! increment.
 //!
-//! ## Reading IMU files: [`read_imu`]
+//! ## Reading IMU files: [`ImuReader`] in blocks, [`read_imu`] at once
+//!
+//! | reader | memory | returns |
+//! |---|---|---|
+//! | [`ImuReader::open`], then [`ImuReader::read_block`] until it returns 0 | flat in the file's length: one reused [`ImuBlock`] of at most `max_rows` samples, two 256 KiB buffers, the first ~1000 samples read ahead at open | [`ImuBlock`]s (`t`, `gyro`, `accel`, and the file line of each sample); [`ImuReader::kind`], [`ImuReader::initial`], [`ImuReader::take_warnings`]; progress by [`ImuReader::bytes_read`] of [`ImuReader::file_len`] |
+//! | [`read_imu`], [`read_imu_with`] | the whole file (64 B a sample) | [`ImuRecords`]: the same samples, errors and warnings, collected from an [`ImuReader`] |
+//!
+//! Both read every format:
 //!
 //! | [`ImuFormat`] | layout | axes | becomes |
 //! |---|---|---|---|
@@ -31,10 +38,19 @@
 //! Every error ([`Error`]) names the file, the **row** (1-based line of the decompressed file,
 //! comments and header included) and what to do: a field that is not a number, a wrong number
 //! of columns, unknown or missing header columns, NaN or infinite samples, time that goes
-//! backwards or repeats, magnitudes that contradict the declared kind ("these look like rates,
-//! not increments"). Gaps in time (an interval over 1.5 times the median) are [`Warning`]s
-//! naming their rows. No row is ever dropped: blank and comment lines are the only lines
-//! skipped.
+//! backwards or repeats (checked against the previous sample, across block boundaries),
+//! magnitudes that contradict the declared kind ("these look like rates, not increments").
+//! Gaps in time are [`Warning`]s naming their rows: an interval over [`GAP_FACTOR`] (1.5)
+//! times the **reference interval**, the median of the file's first
+//! [`GAP_REFERENCE_INTERVALS`] (1000) intervals, so that each interval is judged as it is read
+//! (a file whose rate drops after its start warns of gaps from there on). No row is ever
+//! dropped: blank and comment lines are the only lines skipped.
+//!
+//! Errors come in file order, and the streaming reader stops at the first: a bad line fails
+//! the [`ImuReader::read_block`] that reaches it. The magnitude check and the gap reference
+//! need the first [`MAGNITUDE_SAMPLES`] samples, so [`ImuReader::open`] reads them ahead and
+//! fails there, before any block is returned, if they are wrong (a magnitude error is thus
+//! reported before any bad line later in the file).
 //!
 //! ## Writing: [`NavWriter`], [`write_imu_csv`]
 //!
@@ -46,14 +62,15 @@
 //! ## Speed
 //!
 //! The readers stream the file through one reused line buffer (no allocation per line or per
-//! field) and parse with the standard library's correctly rounded `str::parse::<f64>`; the
-//! writers format with Ryū into a reused chunk. `cargo bench -p schuler-io` measures both on a
-//! 1,000,000-line file against the C reference loop's text parse.
+//! field; none per block once the block has reached its size) and parse with the standard
+//! library's correctly rounded `str::parse::<f64>`; the writers format with Ryū into a reused
+//! chunk. `cargo bench -p schuler-io` measures both on a 1,000,000-line file, the block
+//! reader next to the whole-file one, against the C reference loop's text parse.
 
 #![deny(missing_docs)]
 
 pub mod axes;
-mod collect;
+mod checks;
 pub mod csv;
 pub mod error;
 mod fields;
@@ -61,12 +78,15 @@ pub mod imu_writer;
 pub mod nav_writer;
 mod number;
 pub mod psins;
+pub mod reader;
 pub mod records;
 mod source;
 pub mod text;
 
 pub use axes::{Axis, AxisConvention};
-pub use collect::{GAP_FACTOR, MAGNITUDE_MAX_DT, MAGNITUDE_SAMPLES, MAX_GAP_WARNINGS};
+pub use checks::{
+    GAP_FACTOR, GAP_REFERENCE_INTERVALS, MAGNITUDE_MAX_DT, MAGNITUDE_SAMPLES, MAX_GAP_WARNINGS,
+};
 pub use csv::{
     ACCEL_QUANTUM_KEY, COUNT_COLUMNS, GYRO_QUANTUM_KEY, INCREMENT_COLUMNS, RATE_COLUMNS,
 };
@@ -74,6 +94,7 @@ pub use error::{Error, Result, Warning};
 pub use imu_writer::{write_imu_csv, write_imu_csv_to};
 pub use nav_writer::{NavRow, NavWriter, CHUNK_BYTES, NAV_COLUMNS};
 pub use psins::ARCSEC;
+pub use reader::{ImuBlock, ImuReader};
 pub use records::{
     detect_format, read_imu, read_imu_with, ImuFormat, ImuKind, ImuRecords, InitialState,
     MagnitudeCheck, PulseCounts, ReadOptions,

@@ -24,10 +24,11 @@ use std::f64::consts::{PI, TAU};
 use std::path::Path;
 
 use crate::axes::AxisConvention;
-use crate::collect::{Collector, Declared};
+use crate::checks::Declared;
 use crate::error::{Error, Result};
 use crate::fields::{check_whole, Layout, Separator};
-use crate::records::{ImuFormat, ImuKind, ImuRecords, InitialState, ReadOptions};
+use crate::reader::{ParseRow, Sample, Start};
+use crate::records::{ImuKind, InitialState};
 use crate::source::{At, Lines};
 
 /// One arcsecond \[rad\].
@@ -56,13 +57,9 @@ fn header_error(at: At, message: String) -> Error {
     }
 }
 
-/// Read a PSINS SIMU file from `lines`, whose body axes are `axes` (RFU for PSINS).
-pub(crate) fn read(
-    mut lines: Lines,
-    path: &Path,
-    axes: AxisConvention,
-    options: &ReadOptions,
-) -> Result<ImuRecords> {
+/// Read the comments and the three header rows of a PSINS SIMU file from `lines`, whose body
+/// axes are `axes` (RFU for PSINS), up to its first data line.
+pub(crate) fn start(lines: &mut Lines, path: &Path, axes: AxisConvention) -> Result<Start> {
     let mut header = [[0.0; 6]; 3];
     let mut scale_row = 0;
     for (i, row) in header.iter_mut().enumerate() {
@@ -142,33 +139,55 @@ pub(crate) fn read(
         hint: "every data row of a PSINS SIMU file has six pulse counts gx gy gz ax ay az; fix \
                the line at the source (the reader never skips a row)",
     };
-    let mut collector = Collector::new(axes);
-    let mut k = 0u64;
-    while let Some((line, row)) = lines.next_content_line(b'%')? {
-        let at = At { path, row };
-        let c = layout.parse(line, at)?;
-        check_whole(&c, &COUNT_NAMES, at)?;
-        k += 1;
-        let t = t0 + k as f64 * ts;
-        let gyro = [0, 1, 2].map(|i| c[i] * gyro_quantum[i]);
-        let accel = [0, 1, 2].map(|i| c[3 + i] * accel_quantum[i]);
-        collector.push(at, t, gyro, accel)?;
-    }
     let declared = Declared {
         kind: ImuKind::Counts {
             gyro_quantum: axes.magnitudes_to_frd(gyro_quantum),
             accel_quantum: axes.magnitudes_to_frd(accel_quantum),
         },
-        row: scale_row,
+        row: Some(scale_row),
         says: "PSINS rows are increment counts (times the scale factors of header row 3)",
         hint: "check the accelerometer scale factors of header row 3 [ug*s per count] and the g \
                of header row 2",
     };
-    collector.finish(
-        path,
-        ImuFormat::Psins,
+    Ok(Start {
         declared,
-        options.magnitude_check,
-        Some(initial),
-    )
+        initial: Some(initial),
+        rows: crate::reader::Rows::Psins(Rows {
+            layout,
+            t0,
+            ts,
+            k: 0,
+            gyro_quantum,
+            accel_quantum,
+        }),
+    })
+}
+
+/// The data lines of a PSINS SIMU file, once its header is read.
+pub(crate) struct Rows {
+    layout: Layout<'static, 6>,
+    /// Start time \[s\] and sampling interval \[s\] (header row 2).
+    t0: f64,
+    ts: f64,
+    /// Data lines read so far (row k is stamped `t0 + k ts`).
+    k: u64,
+    /// Quanta of the file's axes \[rad, m/s per count\].
+    gyro_quantum: [f64; 3],
+    accel_quantum: [f64; 3],
+}
+
+impl ParseRow for Rows {
+    const COMMENT: u8 = b'%';
+
+    #[inline]
+    fn parse(&mut self, line: &str, at: At) -> Result<Sample> {
+        let c = self.layout.parse(line, at)?;
+        check_whole(&c, &COUNT_NAMES, at)?;
+        self.k += 1;
+        Ok(Sample {
+            t: self.t0 + self.k as f64 * self.ts,
+            gyro: [0, 1, 2].map(|i| c[i] * self.gyro_quantum[i]),
+            accel: [0, 1, 2].map(|i| c[3 + i] * self.accel_quantum[i]),
+        })
+    }
 }

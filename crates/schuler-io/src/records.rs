@@ -1,4 +1,5 @@
-//! What the IMU readers return, how they are asked, and [`read_imu`], which picks the reader.
+//! What the IMU readers return, how they are asked, and [`read_imu`], which reads a whole
+//! file with the streaming [`ImuReader`].
 
 use std::fmt;
 use std::path::Path;
@@ -6,8 +7,8 @@ use std::str::FromStr;
 
 use crate::axes::AxisConvention;
 use crate::error::{Error, Result, Warning};
+use crate::reader::{ImuBlock, ImuReader};
 use crate::source::Lines;
-use crate::{csv, psins, text};
 
 /// The layout of an IMU file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -80,7 +81,7 @@ impl FromStr for ImuFormat {
     }
 }
 
-/// What the samples of [`ImuRecords`] are.
+/// What the samples of [`ImuRecords`] and [`ImuBlock`] are.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ImuKind {
     /// `gyro` is `delta_theta_b` \[rad\] and `accel` is `delta_v_b` \[m/s\] over the interval
@@ -205,12 +206,15 @@ pub struct ReadOptions {
 }
 
 /// Read an IMU file in `format` whose body axes are `axes` (`None`: the format's own, FRD
-/// except PSINS' RFU), gzip-compressed or not, into the contract (FRD, SI).
+/// except PSINS' RFU), gzip-compressed or not, into the contract (FRD, SI), all at once.
 ///
 /// Fails with the file line and a hint on an unreadable or non-finite value, a wrong number
 /// of columns, unknown or missing columns, time that goes backwards or repeats, and magnitudes
-/// that contradict the declared kind; gaps in time (an interval over 1.5 times the median)
-/// become [`Warning`]s. No row is ever skipped except blank and comment lines.
+/// that contradict the declared kind; gaps in time (an interval over [`crate::GAP_FACTOR`]
+/// times the median of the first [`crate::GAP_REFERENCE_INTERVALS`] intervals) become
+/// [`Warning`]s. No row is ever skipped except blank and comment lines. The samples, errors
+/// and warnings are those of the streaming [`ImuReader`], which this collects; use that for
+/// long files.
 ///
 /// ```no_run
 /// use schuler_io::{read_imu, ImuFormat, ImuKind};
@@ -235,20 +239,23 @@ pub fn read_imu(
     )
 }
 
-/// [`read_imu`] with every option ([`ReadOptions`]).
+/// [`read_imu`] with every option ([`ReadOptions`]): an [`ImuReader`] read into one block.
 pub fn read_imu_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<ImuRecords> {
-    let path = path.as_ref();
-    let format = match options.format {
-        ImuFormat::Auto => detect_format(path)?,
-        format => format,
-    };
-    let axes = options.axes.unwrap_or(format.native_axes());
-    let lines = Lines::open(path)?;
-    match format {
-        ImuFormat::Csv => csv::read(lines, path, axes, options),
-        ImuFormat::Psins => psins::read(lines, path, axes, options),
-        ImuFormat::Text | ImuFormat::Auto => text::read(lines, path, axes, options),
-    }
+    let mut reader = ImuReader::open(path, options)?;
+    let mut block = ImuBlock::new();
+    // One block without limit: read_block returns fewer than max_rows only at the end.
+    reader.read_block(&mut block, usize::MAX)?;
+    let ImuBlock { t, gyro, accel, .. } = block;
+    Ok(ImuRecords {
+        t,
+        gyro,
+        accel,
+        kind: reader.kind(),
+        warnings: reader.take_warnings(),
+        initial: reader.initial().copied(),
+        format: reader.format(),
+        axes: reader.axes(),
+    })
 }
 
 /// How many lines [`detect_format`] looks at before giving up.
