@@ -167,6 +167,98 @@ def _allan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _navigate(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+    from pathlib import Path
+
+    import numpy as np
+
+    from . import navigation
+    from .navconfig import ConfigError, RunConfig, load_config, load_initial
+    from .progress import Progress
+
+    if args.mechanization != "local-level":
+        print(
+            f"schuler navigate: --mechanization {args.mechanization} is not implemented yet; "
+            "the geographic-frame (local-level) navigator is",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        run = load_config(args.config) if args.config else RunConfig()
+        initial = load_initial(args.init) if args.init else run.initial
+    except ConfigError as error:
+        print(f"schuler navigate: {error}", file=sys.stderr)
+        return 2
+    options = {
+        name: getattr(args, name)
+        for name in (
+            "coning",
+            "samples",
+            "earth_terms",
+            "position",
+            "vertical",
+            "hold_height",
+            "time_constant",
+            "reference_height",
+        )
+        if getattr(args, name) is not None
+    }
+    config = replace(run.navigation, **options)
+    if config.vertical == "hold" and config.hold_height is None and initial is not None:
+        config = replace(config, hold_height=float(initial[3]))
+    altitude = None
+    if args.baro:
+        baro = np.loadtxt(args.baro, delimiter=",", skiprows=1, ndmin=2)
+        if baro.shape[1] < 2:
+            print(f"schuler navigate: {args.baro}: need columns t,h_baro", file=sys.stderr)
+            return 2
+        altitude = (baro[:, 0], baro[:, 1])
+        if config.vertical not in ("damp2", "damp3"):
+            print(
+                "schuler navigate: --baro needs a damped vertical channel (--vertical damp2 or "
+                "damp3 with --time-constant)",
+                file=sys.stderr,
+            )
+            return 2
+        config = replace(config, reference_height=None)
+    elif config.external_altitude:
+        print(
+            f"schuler navigate: --vertical {config.vertical} needs --baro FILE or "
+            "--reference-height H",
+            file=sys.stderr,
+        )
+        return 2
+    size = Path(args.imu).stat().st_size if Path(args.imu).exists() else 1
+    with Progress("navigate", size, enabled=None if not args.quiet else False) as bar:
+        summary = navigation.navigate_file(
+            args.imu,
+            args.output,
+            initial,
+            config,
+            run.calibration,
+            format=args.format or run.input_format,
+            axes=args.axes or run.axes,
+            magnitude_check=not args.no_magnitude_check,
+            altitude=altitude,
+            progress=lambda rows, done, total: bar.update(done),
+        )
+    for warning in summary["warnings"]:
+        print(f"schuler navigate: warning: {warning}", file=sys.stderr)
+    if not args.quiet:
+        print(
+            f"{args.imu}: {summary['format']} {summary['kind']} ({summary['axes']} axes), "
+            f"{summary['samples_used']} samples used"
+            + (
+                f", {summary['samples_skipped']} at or before the initial time skipped"
+                if summary["samples_skipped"]
+                else ""
+            )
+            + f"; {summary['updates']} rows written to {args.output}"
+        )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``schuler`` and its subcommands."""
     parser = argparse.ArgumentParser(
@@ -279,6 +371,59 @@ def build_parser() -> argparse.ArgumentParser:
     al.add_argument("--plot", metavar="PNG", default=None, help="write allan_gyro/_accel plots")
     al.add_argument("--json", action="store_true", help="print the fitted terms (SI) as JSON")
     al.set_defaults(func=_allan)
+
+    nav = sub.add_parser(
+        "navigate",
+        help="navigate an IMU file (the geographic-frame strapdown navigator)",
+        description="Navigate an IMU file from an initial state and write the navigation CSV "
+        "(t,lat,lon,h,v_n,v_e,v_d,roll,pitch,heading; one row per update, time at its end). "
+        "Reads the contract IMU CSV (increments, rates or counts, told apart by the header), "
+        "PSINS text files with pulse counts and whitespace increment files (t, 3 angle and 3 "
+        "velocity increments, FRD); gzip transparently. Block by block: memory does not grow "
+        "with the file.",
+        epilog="Example: schuler navigate out/imu.csv --init out/truth.csv -o nav.csv",
+    )
+    nav.add_argument("imu", help="the IMU file")
+    nav.add_argument(
+        "--init",
+        metavar="INIT",
+        help="initial state: a TOML file with [initial] (t, lat_deg, lon_deg, h, v_ned, "
+        "roll_deg, pitch_deg, heading_deg) or a navigation CSV whose first row is taken "
+        "(default: the config's [initial] or the file's header)",
+    )
+    nav.add_argument("-o", "--output", required=True, metavar="NAV.csv", help="output CSV")
+    nav.add_argument("--config", metavar="CONFIG.toml", help="run configuration (see docs)")
+    nav.add_argument("--format", choices=["auto", "csv", "psins", "text"], default=None)
+    nav.add_argument(
+        "--axes",
+        default=None,
+        help="the file's body axes, e.g. RFU, FLU (default: the format's own)",
+    )
+    nav.add_argument(
+        "--mechanization",
+        choices=["local-level", "wander-azimuth", "inertial", "esg"],
+        default="local-level",
+    )
+    nav.add_argument(
+        "--coning", choices=["optimal", "polynomial", "previous", "none", "two-speed"], default=None
+    )
+    nav.add_argument("--samples", type=int, default=None, help="samples per update (default 2)")
+    nav.add_argument("--earth-terms", choices=["midpoint", "start"], default=None)
+    nav.add_argument("--position", choices=["matrix", "lat-lon"], default=None)
+    nav.add_argument("--vertical", choices=["free", "hold", "damp2", "damp3"], default=None)
+    nav.add_argument("--hold-height", type=float, default=None, help="[m] (default: initial h)")
+    nav.add_argument("--time-constant", type=float, default=None, help="damping loop [s]")
+    nav.add_argument(
+        "--reference-height", type=float, default=None, help="constant reference altitude [m]"
+    )
+    nav.add_argument("--baro", metavar="FILE", default=None, help="altitude CSV (t,h_baro)")
+    nav.add_argument(
+        "--no-magnitude-check",
+        action="store_true",
+        help="do not check that magnitudes fit increments or rates (free fall, no gravity)",
+    )
+    nav.add_argument("-q", "--quiet", action="store_true", help="no progress or summary")
+    nav.set_defaults(func=_navigate)
     return parser
 
 

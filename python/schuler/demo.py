@@ -1,12 +1,15 @@
 """The built-in worked example behind ``schuler demo``.
 
-For now it shows the foundations: the attitude matrix and its other representations, the
-position matrix, ECEF coordinates, radii, gravity and Earth rate at a few places, each checked
-by the inverse conversion. Later capabilities (simulation, navigation, alignment, error
-analysis) extend it.
+First the main job: a flight simulated with a navigation-grade IMU, navigated from its files
+and compared with the truth (printed and plotted). Then the foundations: the attitude matrix and
+its other representations, the position matrix, ECEF coordinates, radii, gravity and Earth rate
+at a few places, each checked by the inverse conversion, and coning.
 """
 
 from __future__ import annotations
+
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -27,7 +30,9 @@ def _matrix(m: np.ndarray, indent: str = "    ") -> str:
 
 def run() -> None:
     """Print the worked example."""
-    print("schuler demo — frames, attitude and the WGS-84 Earth (seed eq 4-7, 14)\n")
+    print("schuler demo\n")
+    navigation_run()
+    print("\n\nFrames, attitude and the WGS-84 Earth (seed eq 4-7, 14)\n")
 
     heading, pitch, roll = np.radians([30.0, 10.0, -5.0])
     c_bn = rotation.attitude_matrix(heading, pitch, roll)
@@ -83,7 +88,6 @@ def run() -> None:
         f"{np.degrees(seed):.9f} deg (exact {np.degrees(lat):.9f})"
     )
     _attitude_section()
-    _navigation_section()
 
     c_we = earth.wander_position_matrix(np.radians(89.9999), np.radians(40.0), np.radians(25.0))
     lat3, lon3, alpha3 = earth.wander_lat_lon_alpha(c_we)
@@ -128,32 +132,139 @@ FLIGHT = {
         "roll_deg": 0.0,
     },
     "segment": [
-        {"type": "hold", "duration": 30.0},
+        {"type": "hold", "duration": 60.0},
+        {"type": "accelerate", "duration": 50.0, "acceleration": 2.0},
+        {"type": "climb", "duration": 60.0, "flight_path_angle_deg": 6.0},
         {"type": "accelerate", "duration": 40.0, "acceleration": 2.0},
-        {"type": "climb", "duration": 20.0, "flight_path_angle_deg": 6.0},
-        {"type": "hold", "duration": 40.0},
-        {"type": "straight", "duration": 20.0},
+        {"type": "straight", "duration": 240.0},
         {"type": "turn", "duration": 60.0, "rate_dps": 3.0},
-        {"type": "hold", "duration": 30.0},
+        {"type": "straight", "duration": 240.0},
+        {"type": "turn", "duration": 90.0, "rate_dps": -2.0},
+        {"type": "straight", "duration": 300.0},
     ],
 }
 
+DEMO_DIR = Path("out") / "demo"
 
-def _navigation_section() -> None:
-    """Simulate a short flight with exact increments and navigate it back (issues 4 and 5)."""
+
+def navigation_run(out_dir: Path = DEMO_DIR, plot: bool = True) -> dict[str, float]:
+    """The main job on its built-in default: a 20-minute flight simulated with a
+    navigation-grade IMU and barometer (issue 4), written as files, navigated by the NED
+    navigator from the files (issue 5: ``schuler navigate`` does the same), and compared with
+    the truth. Returns the largest errors."""
+    from .files import read_navigation_csv
+    from .navconfig import load_initial
     from .profile import parse_profile
-    from .simulate import simulate
+    from .simulate import grade_model, simulate, write_outputs
 
-    sim = simulate(parse_profile(FLIGHT), rate_hz=100.0, progress=False)
-    sol = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial)
-    rows = slice(1, None, 2)
-    r_true = earth.geodetic_to_ecef(sim.lat[rows], sim.lon[rows], sim.h[rows])
-    r_nav = earth.geodetic_to_ecef(sol.lat, sol.lon, sol.h)
-    q_err = rotation.quat_multiply(rotation.quat_conjugate(sim.q_nb[rows]), sol.q_nb)
-    print(
-        f"\nA {sim.t[-1]:.0f} s flight (take-off, climb, turn) simulated at 100 Hz with exact "
-        "increments and navigated back\n(NED navigator, 2-sample optimal coning/sculling): "
-        f"max position error {np.linalg.norm(r_nav - r_true, axis=1).max():.2e} m, "
-        f"velocity {np.abs(sol.v_n - sim.v_n[rows]).max():.2e} m/s, attitude "
-        f"{np.degrees(np.linalg.norm(rotation.rotvec_from_quat(q_err), axis=1).max()):.2e} deg"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sim = simulate(
+        parse_profile(FLIGHT),
+        rate_hz=100.0,
+        errors=grade_model("navigation", seed=1),
+        aiding_grade="navigation",
+        progress=False,
     )
+    write_outputs(sim, out_dir)
+    imu, truth_csv, nav_csv = out_dir / "imu.csv", out_dir / "truth.csv", out_dir / "nav.csv"
+    baro = np.loadtxt(out_dir / "baro.csv", delimiter=",", skiprows=1)
+    config = navigation.Config(vertical="damp3", time_constant=60.0)
+    start = time.perf_counter()
+    summary = navigation.navigate_file(
+        imu, nav_csv, load_initial(truth_csv), config, altitude=(baro[:, 0], baro[:, 1])
+    )
+    elapsed = time.perf_counter() - start
+    nav = read_navigation_csv(nav_csv)
+    truth = read_navigation_csv(truth_csv)
+    # The truth is printed at every sample, the solution every second sample (two per update).
+    k = np.searchsorted(truth.t, nav.t)
+    if not np.allclose(truth.t[k], nav.t, rtol=0, atol=1e-9):
+        raise RuntimeError("navigation and truth epochs do not match")
+    r_m, r_n = earth.radii(truth.lat[k])
+    d_n = (nav.lat - truth.lat[k]) * (r_m + truth.h[k])
+    d_e = (nav.lon - truth.lon[k]) * (r_n + truth.h[k]) * np.cos(truth.lat[k])
+    d_h = nav.h - truth.h[k]
+    d_v = nav.v_n - truth.v_n[k]
+    d_att = np.degrees(
+        [
+            nav.roll - truth.roll[k],
+            nav.pitch - truth.pitch[k],
+            np.angle(np.exp(1j * (nav.heading - truth.heading[k]))),
+        ]
+    )
+    print(
+        f"Navigation: a {sim.t[-1] / 60:.0f}-minute flight (take-off, climb, two turns; "
+        "34.25 N 108.9 E), simulated at 100 Hz\n"
+        "with a navigation-grade IMU (0.003 deg/h, 25 ug, noise, scale factor, misalignment, "
+        "quantisation) and barometer,\n"
+        f"written to {out_dir}/ (imu.csv, truth.csv, baro.csv) and navigated from the files "
+        "(NED navigator,\n"
+        "2-sample optimal coning/sculling, third-order baro-damped vertical channel, "
+        f"tau 60 s): {summary['samples_used']} samples in {elapsed:.2f} s.\n"
+    )
+    arcsec = "[arcsec]"
+    print(
+        f"{'t [min]':>8s} {'north [m]':>10s} {'east [m]':>10s} {'height [m]':>10s} "
+        f"{'|dv| [m/s]':>10s} {'roll ' + arcsec:>14s} {'pitch ' + arcsec:>14s} "
+        f"{'heading ' + arcsec:>16s}"
+    )
+    for minutes in (1, 2, 5, 10, 15, 20):
+        i = min(np.searchsorted(nav.t, 60.0 * minutes), len(nav.t) - 1)
+        print(
+            f"{nav.t[i] / 60:8.1f} {d_n[i]:10.3f} {d_e[i]:10.3f} {d_h[i]:10.3f} "
+            f"{np.linalg.norm(d_v[i]):10.4f} {3600 * d_att[0][i]:14.2f} "
+            f"{3600 * d_att[1][i]:14.2f} {3600 * d_att[2][i]:16.2f}"
+        )
+    worst = {
+        "horizontal_m": float(np.hypot(d_n, d_e).max()),
+        "height_m": float(np.abs(d_h).max()),
+        "velocity_mps": float(np.linalg.norm(d_v, axis=1).max()),
+        "attitude_deg": float(np.abs(d_att).max()),
+    }
+    g = earth.normal_gravity(sim.lat[0], sim.h[0])
+    misalignment = float(np.abs(np.asarray(sim.model["accel"]["misalignment"])).max())
+    omega_s2 = g / earth.radii(sim.lat[0])[1]
+    print(
+        f"largest: horizontal {worst['horizontal_m']:.2f} m, height {worst['height_m']:.2f} m, "
+        f"velocity {worst['velocity_mps']:.3f} m/s, "
+        f"attitude {3600 * worst['attitude_deg']:.1f} arcsec.\n"
+        "The initial state is exact, so these are the instrument errors alone. The largest is "
+        f"the accelerometer misalignment,\n{np.degrees(misalignment) * 3600:.0f} arcsec x g = "
+        f"{misalignment * g:.1e} m/s^2 of horizontal specific force error: a Schuler oscillation "
+        f"of amplitude\nb / omega_s^2 = {misalignment * g / omega_s2:.0f} m (84.4 min period; "
+        "an initial alignment would absorb most of it as a tilt)."
+    )
+    if plot:
+        path = out_dir / "navigation-errors.png"
+        _plot_errors(nav.t, d_n, d_e, d_h, d_v, d_att, path)
+        print(f"plot: {path}")
+    return worst
+
+
+def _plot_errors(t, d_n, d_e, d_h, d_v, d_att, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    minutes = t / 60.0
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
+    axes[0].plot(minutes, d_n, label="north")
+    axes[0].plot(minutes, d_e, label="east")
+    axes[0].plot(minutes, d_h, label="height (baro-damped)")
+    axes[0].set_ylabel("position error [m]")
+    for j, name in enumerate("NED"):
+        axes[1].plot(minutes, d_v[:, j], label=f"v_{name}")
+    axes[1].set_ylabel("velocity error [m/s]")
+    for j, name in enumerate(["roll", "pitch", "heading"]):
+        axes[2].plot(minutes, 3600 * d_att[j], label=name)
+    axes[2].set_ylabel("attitude error [arcsec]")
+    axes[2].set_xlabel("time [min]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle(
+        f"schuler demo: navigation-grade IMU, {minutes[-1]:.0f}-minute flight, errors against truth"
+    )
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import FileFormatError
+
 INCREMENT_COLUMNS = ["t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"]
 RATE_COLUMNS = ["t", "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"]
 COUNT_COLUMNS = [
@@ -67,10 +69,6 @@ def write_csv(
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-
-class FileFormatError(ValueError):
-    """A file that does not follow the contract's format; the message says what to do."""
 
 
 @dataclass(frozen=True)

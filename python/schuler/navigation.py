@@ -1,23 +1,105 @@
-"""The geographic-frame (NED) strapdown navigator (first Python surface; issue 5 extends it).
+"""The geographic-frame (NED) strapdown navigator.
 
-:func:`navigate` runs the Rust navigator (``crates/schuler/src/navigation``) over increments in
-one call (no per-sample Python): quaternion attitude with the rotation-vector algorithms of
-:mod:`schuler.attitude` and the navigation-frame rotation, velocity with rotation and sculling
-terms, Coriolis and WGS-84 normal gravity, Earth and transport terms at mid-interval, position by
-the position-matrix (direction-cosine) update. Increments are compensated already (ideal or
-calibrated); the compensation path, damped vertical channels and files come with the CLI.
+The Rust navigator (``crates/schuler/src/navigation``) does the work; nothing here loops over
+samples. It integrates angle and velocity increments (or pulse counts) into position, velocity
+and attitude: quaternion attitude with the rotation-vector algorithms of :mod:`schuler.attitude`
+and the navigation-frame rotation, velocity with rotation and sculling terms, Coriolis and WGS-84
+normal gravity, Earth and transport terms at mid-interval, position by the position-matrix
+(direction-cosine) update, a free, held or damped vertical channel, and the instrument error
+compensation of a calibration (seed eq 19-21).
+
+* :func:`navigate` -- a whole series in one call;
+* :class:`Navigator` -- streaming: push one sample or a block at a time, same numbers;
+* :class:`Config` -- the algorithm and vertical-channel choices; :class:`Calibration` -- the
+  instrument errors to remove (SI and radians).
+
+States are ``(t, lat, lon, h, v_n, v_e, v_d, q0, q1, q2, q3)``: SI, radians, ``q_nb`` scalar
+first (represents ``C_b^n``). Each update also reports the mean body rate ``omega_ib_b``
+[rad/s] and the mean specific force ``f_b`` [m/s^2] over it (after compensation).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core, rotation
 from ._batch import FloatArray, as_rows, call, shape_error
+
+Vector = tuple[float, float, float]
+Matrix = tuple[Vector, Vector, Vector]
+ZERO: Vector = (0.0, 0.0, 0.0)
+ZERO_MATRIX: Matrix = (ZERO, ZERO, ZERO)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The navigator's choices (the defaults are the accurate ones).
+
+    ``coning``: ``"optimal"`` (default), ``"polynomial"``, ``"none"``, ``"previous"`` (one
+    sample plus the previous one; needs ``samples=1``) or ``"two-speed"``; ``samples`` per
+    update (1 to 6). ``earth_terms``: ``"midpoint"`` or ``"start"`` of the update interval.
+    ``position``: ``"matrix"`` (``C_e^n`` by the direction-cosine method) or ``"lat-lon"``.
+    ``gravity``: ``"wgs84"`` (normal gravity) or ``"spherical"``. ``vertical``: ``"free"``,
+    ``"hold"`` (at ``hold_height`` [m]), ``"damp2"`` or ``"damp3"`` (second- or third-order loop
+    with all poles at ``-1/time_constant`` [s], on ``reference_height`` [m] or, when that is
+    None, on an external altitude series such as a barometer).
+    """
+
+    coning: Literal["optimal", "polynomial", "previous", "none", "two-speed"] = "optimal"
+    samples: int = 2
+    earth_terms: Literal["midpoint", "start"] = "midpoint"
+    position: Literal["matrix", "lat-lon"] = "matrix"
+    gravity: Literal["wgs84", "spherical"] = "wgs84"
+    vertical: Literal["free", "hold", "damp2", "damp3"] = "free"
+    hold_height: float | None = None
+    time_constant: float | None = None
+    reference_height: float | None = None
+
+    @classmethod
+    def c_reference(cls) -> Config:
+        """The settings of the C reference loop (``shared/bench/ref_strapdown.c``): one sample
+        plus the previous, Earth terms at the start, latitude and longitude directly."""
+        return cls(coning="previous", samples=1, earth_terms="start", position="lat-lon")
+
+    @property
+    def external_altitude(self) -> bool:
+        """Whether the vertical channel needs an external altitude series."""
+        return self.vertical in ("damp2", "damp3") and self.reference_height is None
+
+    def to_core(self) -> dict[str, Any]:
+        """The dict the native module takes."""
+        return {k: v for k, v in asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Instrument errors to remove from every sample, in the instrument axes (SI, radians).
+
+    The model is seed eq 17-21: the computed increment is ``(I + K)(x^a + bias dt)`` with the
+    instrument-axis increment ``x^a = [I + dC^T] x^b``; the compensation is
+    ``x^b = [I - dC^T]((I + K)^-1 x~ - bias dt)``. ``*_misalignment`` is ``dC`` of seed
+    eq 17-19 (the simulator's ``misalignment`` ``M`` is ``dC^T``). ``*_quantum`` are the stored
+    scale factors [rad or m/s per count] that turn pulse counts into increments.
+    """
+
+    gyro_bias: Vector = ZERO
+    accel_bias: Vector = ZERO
+    gyro_scale_factor_error: Vector = ZERO
+    accel_scale_factor_error: Vector = ZERO
+    gyro_misalignment: Matrix = ZERO_MATRIX
+    accel_misalignment: Matrix = ZERO_MATRIX
+    gyro_quantum: Vector | None = None
+    accel_quantum: Vector | None = None
+
+    def to_core(self) -> dict[str, Any]:
+        """The dict the native module takes."""
+        return {k: v for k, v in asdict(self).items() if v is not None}
 
 
 @dataclass
@@ -30,10 +112,59 @@ class Solution:
     h: FloatArray
     v_n: FloatArray
     q_nb: FloatArray
+    omega_ib_b: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    """Mean body rate over each update [rad/s]."""
+    f_b: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    """Mean specific force over each update [m/s^2]."""
+
+    @classmethod
+    def from_core(cls, states: FloatArray, means: FloatArray) -> Solution:
+        s = states
+        return cls(
+            s[:, 0], s[:, 1], s[:, 2], s[:, 3], s[:, 4:7], s[:, 7:11], means[:, :3], means[:, 3:]
+        )
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def states(self) -> FloatArray:
+        """The ``(n, 11)`` state rows."""
+        return np.column_stack([self.t, self.lat, self.lon, self.h, self.v_n, self.q_nb])
 
     def euler(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(heading, pitch, roll) after every update (seed eq 7)."""
         return rotation.euler_angles(np.swapaxes(rotation.dcm_from_quat(self.q_nb), -1, -2))
+
+
+def _config(config: Config | None, options: dict[str, Any]) -> Config:
+    base = config if config is not None else Config()
+    unknown = sorted(set(options) - set(Config.__dataclass_fields__))
+    if unknown:
+        raise TypeError(
+            f"unknown navigation option(s) {', '.join(unknown)}; "
+            f"allowed: {', '.join(Config.__dataclass_fields__)}"
+        )
+    return replace(base, **options)
+
+
+def _initial(initial: ArrayLike) -> list[float]:
+    init = np.asarray(initial, dtype=np.float64)
+    if init.shape != (11,):
+        raise shape_error("initial", init.shape, "(11,): t, lat, lon, h, v_ned, q_nb")
+    return [float(x) for x in init]
+
+
+def _columns(
+    t: ArrayLike, dtheta: ArrayLike, dv: ArrayLike, altitude: ArrayLike | None, counts: bool
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None]:
+    names = ("gyro_counts", "accel_counts") if counts else ("dtheta", "dv")
+    t_rows, _ = as_rows(np.asarray(t, np.float64).reshape(-1, 1), "t", (1,))
+    d_theta, _ = as_rows(dtheta, names[0], (3,))
+    d_v, _ = as_rows(dv, names[1], (3,))
+    h = None
+    if altitude is not None:
+        h, _ = as_rows(np.asarray(altitude, np.float64).reshape(-1, 1), "altitude", (1,))
+    return t_rows, d_theta, d_v, h
 
 
 def navigate(
@@ -41,37 +172,150 @@ def navigate(
     dtheta: ArrayLike,
     dv: ArrayLike,
     initial: ArrayLike,
-    coning: Literal["optimal", "polynomial", "previous", "none", "two-speed"] = "optimal",
-    samples: int = 2,
-    earth_terms: Literal["midpoint", "start"] = "midpoint",
-    position: Literal["matrix", "lat-lon"] = "matrix",
-    vertical: Literal["free", "hold"] = "free",
-    hold_height: float | None = None,
+    config: Config | None = None,
+    calibration: Calibration | None = None,
+    altitude: ArrayLike | None = None,
+    counts: bool = False,
+    **options: Any,
 ) -> Solution:
-    """Navigate increments ``dtheta`` [rad] and ``dv`` [m/s] ``(n, 3)`` stamped ``t`` [s] (the end
-    of each interval) from ``initial = (t0, lat, lon, h, v_n, v_e, v_d, q0, q1, q2, q3)``
-    (``q_nb`` scalar first). ``coning="previous"`` needs ``samples=1``."""
-    t_rows, _ = as_rows(np.asarray(t, np.float64).reshape(-1, 1), "t", (1,))
-    d_theta, _ = as_rows(dtheta, "dtheta", (3,))
-    d_v, _ = as_rows(dv, "dv", (3,))
-    init = np.asarray(initial, dtype=np.float64)
-    if init.shape != (11,):
-        raise shape_error("initial", init.shape, "(11,): t, lat, lon, h, v_ned, q_nb")
-    out = call(
+    """Navigate increments ``dtheta`` [rad] and ``dv`` [m/s] ``(n, 3)`` (body FRD) stamped ``t``
+    [s] (the end of each interval) from ``initial = (t0, lat, lon, h, v_n, v_e, v_d, q0, q1, q2,
+    q3)``. ``config`` (or its fields as keywords, e.g. ``samples=1, coning="previous"``) chooses
+    the algorithms; ``calibration`` the instrument errors removed; ``altitude`` ``(n,)`` [m] feeds
+    a damped vertical channel without ``reference_height``; ``counts=True`` means the columns are
+    pulse counts (the calibration must hold the quanta). Returns one row per update."""
+    cfg = _config(config, options)
+    t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
+    states, means = call(
         _core.navigate_ned,
         (t_rows.shape[0],),
         t_rows,
         d_theta,
         d_v,
-        list(init),
-        coning,
-        samples,
-        earth_terms,
-        position,
-        vertical,
-        hold_height,
+        _initial(initial),
+        cfg.to_core(),
+        calibration.to_core() if calibration is not None else None,
+        h,
+        counts,
     )
-    return Solution(out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4:7], out[:, 7:11])
+    return Solution.from_core(states, means)
 
 
-__all__ = ["Solution", "navigate"]
+class Navigator:
+    """The streaming navigator: :meth:`push` samples as they come, one or a block at a time.
+
+    The numbers are those of :func:`navigate` on the same rows, however they are cut into
+    blocks. The state lives in Rust (about 1.7 kB, no allocation per sample).
+
+    >>> nav = Navigator(initial, samples=1, coning="previous")      # doctest: +SKIP
+    >>> for block in blocks:                                       # doctest: +SKIP
+    ...     solution = nav.push(block.t, block.dtheta, block.dv)
+    """
+
+    def __init__(
+        self,
+        initial: ArrayLike,
+        config: Config | None = None,
+        calibration: Calibration | None = None,
+        **options: Any,
+    ) -> None:
+        self.config = _config(config, options)
+        self.calibration = calibration
+        self._core = call(
+            _core.NavigatorCore,
+            (),
+            _initial(initial),
+            self.config.to_core(),
+            calibration.to_core() if calibration is not None else None,
+        )
+
+    def push(
+        self,
+        t: ArrayLike,
+        dtheta: ArrayLike,
+        dv: ArrayLike,
+        altitude: ArrayLike | None = None,
+        counts: bool = False,
+    ) -> Solution:
+        """Take samples ``(n, 3)`` (or one sample ``(3,)``) ending at ``t``; returns the updates
+        they complete (possibly none). On bad input the rows before the bad one are taken, and
+        the exception's ``index`` is the bad row in this block."""
+        t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
+        states, means = call(self._core.push, (t_rows.shape[0],), t_rows, d_theta, d_v, h, counts)
+        return Solution.from_core(states, means)
+
+    @property
+    def state(self) -> FloatArray:
+        """The state after the last completed update, 11 numbers."""
+        return np.array(self._core.state())
+
+    @property
+    def samples_per_update(self) -> int:
+        return int(self._core.samples_per_update)
+
+    @property
+    def buffered_samples(self) -> int:
+        """Samples taken since the last completed update."""
+        return int(self._core.buffered_samples)
+
+    @property
+    def updates(self) -> int:
+        return int(self._core.updates)
+
+    @property
+    def sample_time(self) -> float:
+        """Time of the last sample taken [s]."""
+        return float(self._core.sample_time)
+
+    @property
+    def damping_gains(self) -> tuple[float, float, float] | None:
+        """``(k1, k2, k3)`` of a damped vertical channel."""
+        return self._core.damping_gains
+
+    @property
+    def accel_correction(self) -> float:
+        """The third-order loop's estimated vertical-acceleration error [m/s^2]."""
+        return float(self._core.accel_correction)
+
+
+def navigate_file(
+    imu: str | Path,
+    output: str | Path,
+    initial: ArrayLike | None,
+    config: Config | None = None,
+    calibration: Calibration | None = None,
+    format: str = "auto",
+    axes: str | None = None,
+    magnitude_check: bool = True,
+    altitude: tuple[ArrayLike, ArrayLike] | None = None,
+    progress: Callable[[int, int, int | None], None] | None = None,
+    block_rows: int = 65536,
+) -> dict[str, Any]:
+    """Navigate an IMU file into a navigation CSV, block by block in Rust (memory flat in the
+    file's length); ``initial`` None takes the file header's (PSINS). ``altitude = (t, h)`` feeds
+    a damped vertical channel. ``progress(rows, bytes_read, file_bytes)`` is called per block.
+    Returns a summary (rows read, samples used and skipped, updates written, warnings, final
+    state). Rows written before an error stay in the CSV as whole lines."""
+    cfg = config if config is not None else Config()
+    alt = None
+    if altitude is not None:
+        alt = (
+            np.ascontiguousarray(altitude[0], dtype=np.float64),
+            np.ascontiguousarray(altitude[1], dtype=np.float64),
+        )
+    return dict(
+        _core.navigate_file(
+            str(imu),
+            str(output),
+            _initial(initial) if initial is not None else None,
+            cfg.to_core(),
+            calibration.to_core() if calibration is not None else None,
+            {"format": format, "axes": axes, "magnitude_check": magnitude_check},
+            alt,
+            progress,
+            block_rows,
+        )
+    )
+
+
+__all__ = ["Calibration", "Config", "Navigator", "Solution", "navigate", "navigate_file"]

@@ -8,6 +8,7 @@ use nalgebra::{Matrix3, Quaternion, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors::to_py;
 
@@ -129,6 +130,28 @@ pub fn vector(row: &[f64; 3]) -> Vector3<f64> {
 /// 3 numbers from a vector.
 pub fn vector_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
+}
+
+/// The 3-vector under `key` of a dict, if present.
+pub fn get_vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vector3<f64>>> {
+    match d.get_item(key)? {
+        Some(v) => {
+            let a: [f64; 3] = v.extract()?;
+            Ok(Some(Vector3::from(a)))
+        }
+        None => Ok(None),
+    }
+}
+
+/// The 3x3 matrix (a sequence of 3 rows) under `key` of a dict, if present.
+pub fn get_mat3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Matrix3<f64>>> {
+    match d.get_item(key)? {
+        Some(v) => {
+            let a: [[f64; 3]; 3] = v.extract()?;
+            Ok(Some(Matrix3::from_fn(|i, j| a[i][j])))
+        }
+        None => Ok(None),
+    }
 }
 
 /// Define a `#[pyfunction]` that maps every row of one `(n, I)` array to a row of an `(n, O)`

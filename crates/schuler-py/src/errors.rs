@@ -44,6 +44,26 @@ create_exception!(
     "An array has the wrong shape."
 );
 
+create_exception!(
+    _core,
+    FileFormatError,
+    SchulerError,
+    "A file cannot be read as what it claims to be; `path`, `row` (1-based line) and `hint` say where and what to do."
+);
+
+/// Convert a file error of `schuler_io` into [`FileFormatError`] with `path`, `row` (the
+/// 1-based file line, or None), `hint`, and `arg`/`index` None.
+pub fn io_error(py: Python<'_>, e: &schuler_io::Error) -> PyErr {
+    let err = FileFormatError::new_err(e.to_string());
+    let value = err.value(py);
+    let _ = value.setattr("path", e.path().map(|p| p.display().to_string()));
+    let _ = value.setattr("row", e.row());
+    let _ = value.setattr("hint", e.hint());
+    let _ = value.setattr("arg", py.None());
+    let _ = value.setattr("index", py.None());
+    err
+}
+
 /// Convert a core error into the matching Python exception, with `arg` and `index` set.
 pub fn to_py(py: Python<'_>, error: &schuler::Error) -> PyErr {
     use schuler::Error;
@@ -76,5 +96,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         py.get_type::<NotUnitQuaternionError>(),
     )?;
     m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("FileFormatError", py.get_type::<FileFormatError>())?;
     Ok(())
 }

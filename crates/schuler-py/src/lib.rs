@@ -11,6 +11,7 @@ mod convert;
 mod earth;
 mod errors;
 mod navigation;
+mod pipeline;
 mod rotation;
 mod sim;
 
@@ -24,5 +25,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     attitude::register(m)?;
     sim::register(m)?;
     navigation::register(m)?;
+    pipeline::register(m)?;
     Ok(())
 }

@@ -1,86 +1,320 @@
-//! Bindings of `schuler::navigation` (first cut: the batch NED navigator with ideal or
-//! pre-compensated increments; configuration by name).
+//! Bindings of `schuler::navigation`: the NED navigator as a batch call ([`navigate_ned`]) and
+//! as a streaming object ([`NavigatorCore`]), both configured by a dict of names and numbers
+//! (built by `python/schuler/navigation.py`) and a calibration dict.
+//!
+//! A navigation state travels as 11 numbers `t, lat, lon, h, v_n, v_e, v_d, q0, q1, q2, q3`
+//! (radians, `q_nb` scalar first); the "means" of an update as 6 numbers, the mean body rate
+//! `omega_ib_b` \[rad/s\] and the mean specific force `f_b` \[m/s^2\] over it.
 
 use nalgebra::{Quaternion, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use schuler::attitude::Coning;
+use schuler::earth::Gravity;
 use schuler::navigation::{
-    navigate, Algorithm, Compensation, EarthTerms, ImuSeries, NavConfig, NavState, PositionUpdate,
-    Vertical,
+    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms, ImuSeries, InputKind,
+    NavConfig, NavState, Navigator, PositionUpdate, Vertical,
 };
 use schuler::Error;
 
-use crate::convert::rows;
+use crate::convert::{get_mat3, get_vec3, rows};
 use crate::errors::to_py;
 
-fn config(
-    coning: &str,
-    samples: usize,
-    earth_terms: &str,
-    position: &str,
-    vertical: &str,
-    hold_height: Option<f64>,
-) -> schuler::Result<NavConfig> {
-    let algorithm = match coning {
+/// `(states (m, 11), means (m, 6))`, one row per update.
+type StatesAndMeans<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// Keys of the configuration dict.
+const CONFIG_KEYS: [&str; 10] = [
+    "coning",
+    "samples",
+    "earth_terms",
+    "position",
+    "gravity",
+    "vertical",
+    "hold_height",
+    "time_constant",
+    "reference_height",
+    "spherical_radius",
+];
+
+/// Keys of the calibration dict (the fields of [`Calibration`]).
+const CALIBRATION_KEYS: [&str; 8] = [
+    "gyro_bias",
+    "accel_bias",
+    "gyro_scale_factor_error",
+    "accel_scale_factor_error",
+    "gyro_misalignment",
+    "accel_misalignment",
+    "gyro_quantum",
+    "accel_quantum",
+];
+
+fn unknown_keys(
+    py: Python<'_>,
+    arg: &'static str,
+    d: &Bound<'_, PyDict>,
+    allowed: &[&str],
+) -> PyResult<()> {
+    for key in d.keys() {
+        let key: String = key.extract()?;
+        if !allowed.contains(&key.as_str()) {
+            let e = Error::invalid(
+                arg,
+                format!("unknown field {key:?}; allowed: {}", allowed.join(", ")),
+            );
+            return Err(to_py(py, &e));
+        }
+    }
+    Ok(())
+}
+
+fn get<'py, T>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<T>>
+where
+    T: for<'a> FromPyObject<'a, 'py, Error = PyErr>,
+{
+    match d.get_item(key)? {
+        Some(v) if !v.is_none() => Ok(Some(v.extract::<T>()?)),
+        _ => Ok(None),
+    }
+}
+
+/// The [`NavConfig`] of a dict with the keys of [`CONFIG_KEYS`] (missing keys take the
+/// defaults): `coning` (`"optimal"`, `"polynomial"`, `"previous"`, `"none"`, `"two-speed"`),
+/// `samples`, `earth_terms` (`"midpoint"`, `"start"`), `position` (`"matrix"`, `"lat-lon"`),
+/// `gravity` (`"wgs84"`, `"spherical"` with `spherical_radius`), `vertical` (`"free"`,
+/// `"hold"` with `hold_height`, `"damp2"`/`"damp3"` with `time_constant` and either
+/// `reference_height` or an external altitude series).
+pub fn config_from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<NavConfig> {
+    unknown_keys(py, "config", d, &CONFIG_KEYS)?;
+    let err = |e: Error| to_py(py, &e);
+    let samples: usize = get(d, "samples")?.unwrap_or(2);
+    let coning: String = get(d, "coning")?.unwrap_or_else(|| "optimal".into());
+    let algorithm = match coning.as_str() {
         "two-speed" => Algorithm::TwoSpeed { samples },
         name => Algorithm::RotationVector {
-            coning: name.parse::<Coning>()?,
+            coning: name.parse::<Coning>().map_err(err)?,
             samples,
         },
     };
-    let earth_terms = match earth_terms {
-        "midpoint" => EarthTerms::Midpoint,
-        "start" => EarthTerms::Start,
-        other => {
-            return Err(Error::invalid(
-                "earth_terms",
-                format!("unknown {other:?}; use \"midpoint\" or \"start\""),
-            ))
-        }
-    };
-    let position = match position {
-        "matrix" => PositionUpdate::PositionMatrix,
+    let earth_terms: String = get(d, "earth_terms")?.unwrap_or_else(|| "midpoint".into());
+    let earth_terms = earth_terms.parse::<EarthTerms>().map_err(err)?;
+    let position: String = get(d, "position")?.unwrap_or_else(|| "matrix".into());
+    let position = match position.as_str() {
+        "matrix" | "position-matrix" => PositionUpdate::PositionMatrix,
         "lat-lon" => PositionUpdate::LatLon,
         other => {
-            return Err(Error::invalid(
+            return Err(err(Error::invalid(
                 "position",
                 format!("unknown {other:?}; use \"matrix\" or \"lat-lon\""),
-            ))
+            )))
         }
     };
-    let vertical = match (vertical, hold_height) {
-        ("free", _) => Vertical::Free,
-        ("hold", Some(h)) => Vertical::Hold { h },
-        ("hold", None) => {
-            return Err(Error::invalid(
-                "hold_height",
-                "vertical=\"hold\" needs a height",
-            ))
+    let gravity: String = get(d, "gravity")?.unwrap_or_else(|| "wgs84".into());
+    let gravity = match gravity.as_str() {
+        "wgs84" => Gravity::Wgs84Normal,
+        "spherical" => {
+            let radius: f64 = get(d, "spherical_radius")?.unwrap_or(schuler::earth::WGS84.a);
+            Gravity::spherical(radius, schuler::earth::normal_gravity(0.0, 0.0))
         }
-        (other, _) => {
-            return Err(Error::invalid(
-                "vertical",
-                format!("unknown {other:?}; this binding offers \"free\" and \"hold\" for now"),
+        other => {
+            return Err(err(Error::invalid(
+                "gravity",
+                format!("unknown {other:?}; use \"wgs84\" or \"spherical\""),
+            )))
+        }
+    };
+    let vertical: String = get(d, "vertical")?.unwrap_or_else(|| "free".into());
+    let reference = match get::<f64>(d, "reference_height")? {
+        Some(h) => AltitudeReference::Constant { h },
+        None => AltitudeReference::External,
+    };
+    let time_constant = || -> PyResult<f64> {
+        get::<f64>(d, "time_constant")?.ok_or_else(|| {
+            err(Error::invalid(
+                "time_constant",
+                format!("vertical={vertical:?} needs a damping time constant [s]"),
             ))
+        })
+    };
+    let vertical = match vertical.as_str() {
+        "free" => Vertical::Free,
+        "hold" => Vertical::Hold {
+            h: get::<f64>(d, "hold_height")?.ok_or_else(|| {
+                err(Error::invalid(
+                    "hold_height",
+                    "vertical=\"hold\" needs the height to hold [m]",
+                ))
+            })?,
+        },
+        "damp2" => Vertical::Damped2 {
+            time_constant: time_constant()?,
+            reference,
+        },
+        "damp3" => Vertical::Damped3 {
+            time_constant: time_constant()?,
+            reference,
+        },
+        other => {
+            return Err(err(Error::invalid(
+                "vertical",
+                format!("unknown {other:?}; use \"free\", \"hold\", \"damp2\" or \"damp3\""),
+            )))
         }
     };
     let config = NavConfig {
         algorithm,
         earth_terms,
         position,
+        gravity,
         vertical,
-        ..NavConfig::default()
     };
-    config.check()?;
+    config.check().map_err(err)?;
     Ok(config)
 }
 
-/// Navigate increments `(n, 3)` from `initial` = `(t, lat, lon, h, v_n, v_e, v_d, q0..q3)`;
-/// returns one row of the same layout per update.
+/// The [`Compensation`] of a calibration dict (keys of [`CALIBRATION_KEYS`], SI and radians;
+/// vectors as 3 numbers, misalignments as 3 rows of 3); `None` is a perfect IMU.
+pub fn compensation_from_dict(
+    py: Python<'_>,
+    d: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Compensation> {
+    let Some(d) = d else {
+        return Ok(Compensation::none());
+    };
+    unknown_keys(py, "calibration", d, &CALIBRATION_KEYS)?;
+    let zero = Vector3::zeros();
+    let calibration = Calibration {
+        gyro_bias: get_vec3(d, "gyro_bias")?.unwrap_or(zero),
+        accel_bias: get_vec3(d, "accel_bias")?.unwrap_or(zero),
+        gyro_scale_factor_error: get_vec3(d, "gyro_scale_factor_error")?.unwrap_or(zero),
+        accel_scale_factor_error: get_vec3(d, "accel_scale_factor_error")?.unwrap_or(zero),
+        gyro_misalignment: get_mat3(d, "gyro_misalignment")?.unwrap_or_default(),
+        accel_misalignment: get_mat3(d, "accel_misalignment")?.unwrap_or_default(),
+        gyro_quantum: get_vec3(d, "gyro_quantum")?,
+        accel_quantum: get_vec3(d, "accel_quantum")?,
+    };
+    Compensation::new(&calibration).map_err(|e| to_py(py, &e))
+}
+
+/// A [`NavState`] from its 11 numbers.
+pub fn state_from_array(s: [f64; 11]) -> NavState {
+    let [t, lat, lon, h, vn, ve, vd, q0, q1, q2, q3] = s;
+    NavState {
+        t,
+        lat,
+        lon,
+        h,
+        v_n: Vector3::new(vn, ve, vd),
+        q_nb: Quaternion::new(q0, q1, q2, q3),
+    }
+}
+
+/// The 11 numbers of a [`NavState`].
+pub fn state_to_array(s: &NavState) -> [f64; 11] {
+    let q = s.q_nb;
+    [
+        s.t, s.lat, s.lon, s.h, s.v_n.x, s.v_n.y, s.v_n.z, q.w, q.i, q.j, q.k,
+    ]
+}
+
+/// The input columns of a batch, copied out of numpy (so the GIL can be released).
+struct Columns {
+    t: Vec<f64>,
+    dtheta: Vec<Vector3<f64>>,
+    dv: Vec<Vector3<f64>>,
+    altitude: Option<Vec<f64>>,
+    kind: InputKind,
+}
+
+impl Columns {
+    fn new(
+        py: Python<'_>,
+        t: &PyReadonlyArray2<'_, f64>,
+        dtheta: &PyReadonlyArray2<'_, f64>,
+        dv: &PyReadonlyArray2<'_, f64>,
+        altitude: Option<&PyReadonlyArray2<'_, f64>>,
+        counts: bool,
+    ) -> PyResult<Columns> {
+        let vectors = |arg, a| -> PyResult<Vec<Vector3<f64>>> {
+            Ok(rows::<3>(py, arg, a)?
+                .iter()
+                .map(|r| Vector3::from(*r))
+                .collect())
+        };
+        let (gyro, accel) = if counts {
+            ("gyro_counts", "accel_counts")
+        } else {
+            ("dtheta", "dv")
+        };
+        Ok(Columns {
+            t: rows::<1>(py, "t", t)?.iter().map(|r| r[0]).collect(),
+            dtheta: vectors(gyro, dtheta)?,
+            dv: vectors(accel, dv)?,
+            altitude: match altitude {
+                Some(a) => Some(rows::<1>(py, "altitude", a)?.iter().map(|r| r[0]).collect()),
+                None => None,
+            },
+            kind: if counts {
+                InputKind::Counts
+            } else {
+                InputKind::Increments
+            },
+        })
+    }
+
+    fn series(&self) -> ImuSeries<'_> {
+        let mut series = ImuSeries::new(&self.t, &self.dtheta, &self.dv);
+        if let Some(altitude) = &self.altitude {
+            series = series.with_altitude(altitude);
+        }
+        ImuSeries {
+            kind: self.kind,
+            ..series
+        }
+    }
+}
+
+/// Run `navigator` over `columns`, returning the states and update means row after row.
+fn run(navigator: &mut Navigator, columns: &Columns) -> schuler::Result<(Vec<f64>, Vec<f64>)> {
+    let series = columns.series();
+    let updates = navigator.updates_after(series.len());
+    let mut out = vec![navigator.state(); updates];
+    let mut means = Vec::with_capacity(6 * updates);
+    // Step row by row (as `Navigator::run` does) to collect the means of every update.
+    for k in 0..series.len() {
+        let (t, dtheta, dv) = (series.t[k], &series.dtheta_b[k], &series.dv_b[k]);
+        let altitude = series.altitude.map(|h| h[k]);
+        let result = match (series.kind, altitude) {
+            (InputKind::Increments, None) => navigator.step_at(t, dtheta, dv),
+            (InputKind::Increments, Some(h)) => navigator.step_at_with_altitude(t, dtheta, dv, h),
+            (InputKind::Counts, altitude) => navigator.step_counts_at(t, dtheta, dv, altitude),
+        };
+        if let Some(state) = result.map_err(|e| e.at(k))? {
+            out[means.len() / 6] = state;
+            let (w, f) = navigator.last_update_means();
+            means.extend_from_slice(&[w.x, w.y, w.z, f.x, f.y, f.z]);
+        }
+    }
+    let n = means.len() / 6;
+    let states = out[..n].iter().flat_map(state_to_array).collect();
+    Ok((states, means))
+}
+
+fn array<'py>(py: Python<'py>, cols: usize, flat: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = flat.len() / cols;
+    let a = Array2::from_shape_vec((n, cols), flat)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a))
+}
+
+/// Navigate a whole series in one call: samples `(n, 3)` stamped `t` `(n, 1)` (end of each
+/// interval) from `initial` (11 numbers); `altitude` `(n, 1)` for a damped channel with an
+/// external reference; `counts=True` when the columns are pulse counts (the calibration holds
+/// the quanta). Returns `(states (m, 11), means (m, 6))`, one row per update.
 #[pyfunction]
-#[pyo3(signature = (t, dtheta, dv, initial, coning="optimal", samples=2, earth_terms="midpoint", position="matrix", vertical="free", hold_height=None))]
+#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_ned<'py>(
     py: Python<'py>,
@@ -88,65 +322,113 @@ pub fn navigate_ned<'py>(
     dtheta: PyReadonlyArray2<'_, f64>,
     dv: PyReadonlyArray2<'_, f64>,
     initial: [f64; 11],
-    coning: &str,
-    samples: usize,
-    earth_terms: &str,
-    position: &str,
-    vertical: &str,
-    hold_height: Option<f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let config = config(
-        coning,
-        samples,
-        earth_terms,
-        position,
-        vertical,
-        hold_height,
-    )
-    .map_err(|e| to_py(py, &e))?;
-    let t: Vec<f64> = rows::<1>(py, "t", &t)?.iter().map(|r| r[0]).collect();
-    let dtheta: Vec<Vector3<f64>> = rows::<3>(py, "dtheta", &dtheta)?
-        .iter()
-        .map(|r| Vector3::from(*r))
-        .collect();
-    let dv: Vec<Vector3<f64>> = rows::<3>(py, "dv", &dv)?
-        .iter()
-        .map(|r| Vector3::from(*r))
-        .collect();
-    let [t0, lat, lon, h, vn, ve, vd, q0, q1, q2, q3] = initial;
-    let state = NavState {
-        t: t0,
-        lat,
-        lon,
-        h,
-        v_n: Vector3::new(vn, ve, vd),
-        q_nb: Quaternion::new(q0, q1, q2, q3),
-    };
-    let out = py
-        .detach(move || {
-            let mut out = vec![state; t.len()];
-            let input = ImuSeries::new(&t, &dtheta, &dv);
-            let n = navigate(state, config, Compensation::default(), &input, &mut out)?;
-            out.truncate(n);
-            Ok::<_, Error>(out)
-        })
+    config: &Bound<'py, PyDict>,
+    calibration: Option<&Bound<'py, PyDict>>,
+    altitude: Option<PyReadonlyArray2<'_, f64>>,
+    counts: bool,
+) -> PyResult<StatesAndMeans<'py>> {
+    let config = config_from_dict(py, config)?;
+    let compensation = compensation_from_dict(py, calibration)?;
+    let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
+    let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
         .map_err(|e| to_py(py, &e))?;
-    let flat: Vec<f64> = out
-        .iter()
-        .flat_map(|s| {
-            let q = s.q_nb;
-            [
-                s.t, s.lat, s.lon, s.h, s.v_n.x, s.v_n.y, s.v_n.z, q.w, q.i, q.j, q.k,
-            ]
-        })
-        .collect();
-    let array = Array2::from_shape_vec((out.len(), 11), flat)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok(PyArray2::from_owned_array(py, array))
+    let (states, means) = py
+        .detach(|| run(&mut navigator, &columns))
+        .map_err(|e| to_py(py, &e))?;
+    Ok((array(py, 11, states)?, array(py, 6, means)?))
 }
 
-/// Register the functions on the module.
+/// The streaming navigator: push samples one at a time or in blocks; the numbers equal the
+/// batch call's on the same rows, whatever the cut.
+#[pyclass(module = "schuler._core")]
+pub struct NavigatorCore {
+    navigator: Navigator,
+}
+
+#[pymethods]
+impl NavigatorCore {
+    #[new]
+    #[pyo3(signature = (initial, config, calibration=None))]
+    fn new(
+        py: Python<'_>,
+        initial: [f64; 11],
+        config: &Bound<'_, PyDict>,
+        calibration: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let config = config_from_dict(py, config)?;
+        let compensation = compensation_from_dict(py, calibration)?;
+        let navigator = Navigator::new(state_from_array(initial), config, compensation)
+            .map_err(|e| to_py(py, &e))?;
+        Ok(NavigatorCore { navigator })
+    }
+
+    /// Push a block of samples; returns `(states (m, 11), means (m, 6))` of the updates the
+    /// block completed. On an error the rows before the bad one have been taken (the
+    /// navigator is at the state after the last good row) and their updates are lost to the
+    /// caller; the exception's index is the bad row within the block.
+    #[pyo3(signature = (t, dtheta, dv, altitude=None, counts=false))]
+    fn push<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: PyReadonlyArray2<'_, f64>,
+        dtheta: PyReadonlyArray2<'_, f64>,
+        dv: PyReadonlyArray2<'_, f64>,
+        altitude: Option<PyReadonlyArray2<'_, f64>>,
+        counts: bool,
+    ) -> PyResult<StatesAndMeans<'py>> {
+        let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
+        let navigator = &mut self.navigator;
+        let (states, means) = py
+            .detach(|| run(navigator, &columns))
+            .map_err(|e| to_py(py, &e))?;
+        Ok((array(py, 11, states)?, array(py, 6, means)?))
+    }
+
+    /// The state after the last completed update (11 numbers).
+    fn state(&self) -> [f64; 11] {
+        state_to_array(&self.navigator.state())
+    }
+
+    /// Samples per update.
+    #[getter]
+    fn samples_per_update(&self) -> usize {
+        self.navigator.samples_per_update()
+    }
+
+    /// Samples taken since the last completed update.
+    #[getter]
+    fn buffered_samples(&self) -> usize {
+        self.navigator.buffered_samples()
+    }
+
+    /// Completed updates.
+    #[getter]
+    fn updates(&self) -> u64 {
+        self.navigator.updates()
+    }
+
+    /// Time of the last sample taken [s].
+    #[getter]
+    fn sample_time(&self) -> f64 {
+        self.navigator.sample_time()
+    }
+
+    /// The third-order loop's vertical-acceleration correction [m/s^2] (0 otherwise).
+    #[getter]
+    fn accel_correction(&self) -> f64 {
+        self.navigator.accel_correction()
+    }
+
+    /// The damping gains `(k1, k2, k3)`, or None when the vertical channel is not damped.
+    #[getter]
+    fn damping_gains(&self) -> Option<(f64, f64, f64)> {
+        self.navigator.damping_gains().map(|g| (g.k1, g.k2, g.k3))
+    }
+}
+
+/// Register the functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate_ned, m)?)?;
+    m.add_class::<NavigatorCore>()?;
     Ok(())
 }

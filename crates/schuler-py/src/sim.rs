@@ -1,7 +1,7 @@
 //! Bindings of `schuler::sim`: profile simulation in blocks (for progress bars), with an
 //! optional sensor error model, and the grade presets.
 
-use nalgebra::{Matrix3, Quaternion, Vector3};
+use nalgebra::{Quaternion, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -14,6 +14,7 @@ use schuler::sim::{ExactSample, TruthState};
 use schuler::Error;
 
 use crate::convert::rows;
+use crate::convert::{get_mat3, get_vec3};
 use crate::errors::to_py;
 
 type Record = (String, Vec<(String, f64)>);
@@ -419,26 +420,6 @@ pub fn from_truth_simulation<'py>(
     });
     let count = b.t.len();
     Ok((initial, initial_aiding, b.into_dict(py, count)?))
-}
-
-fn get_vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vector3<f64>>> {
-    match d.get_item(key)? {
-        Some(v) => {
-            let a: [f64; 3] = v.extract()?;
-            Ok(Some(Vector3::from(a)))
-        }
-        None => Ok(None),
-    }
-}
-
-fn get_mat3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Matrix3<f64>>> {
-    match d.get_item(key)? {
-        Some(v) => {
-            let a: [[f64; 3]; 3] = v.extract()?;
-            Ok(Some(Matrix3::from_fn(|i, j| a[i][j])))
-        }
-        None => Ok(None),
-    }
 }
 
 const TRIAD_KEYS: [&str; 8] = [

@@ -54,6 +54,19 @@ pub struct Navigator {
     t_update: f64,
     t_sample: f64,
     updates: u64,
+    /// `υ = ΣΔv` of the samples since the last completed update \[m/s\].
+    upsilon: Vector3<f64>,
+    /// `α`, `υ` and `T` of the last completed update (zeros before the first).
+    last_sums: UpdateSums,
+}
+
+/// The compensated sums `α = ΣΔθ` \[rad\], `υ = ΣΔv` \[m/s\] and the length `T` \[s\] of an
+/// update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct UpdateSums {
+    alpha: Vector3<f64>,
+    upsilon: Vector3<f64>,
+    interval: f64,
 }
 
 impl Navigator {
@@ -100,6 +113,12 @@ impl Navigator {
             t_update: initial.t,
             t_sample: initial.t,
             updates: 0,
+            upsilon: Vector3::zeros(),
+            last_sums: UpdateSums {
+                alpha: Vector3::zeros(),
+                upsilon: Vector3::zeros(),
+                interval: 0.0,
+            },
         })
     }
 
@@ -205,7 +224,11 @@ impl Navigator {
 
     /// [`Navigator::step_counts`] for the sample ending at time `t`, with an optional external
     /// altitude (the batch path).
-    pub(crate) fn step_counts_at(
+    ///
+    /// # Errors
+    /// As [`Navigator::step_at`], [`Navigator::step_counts`] and, with an altitude,
+    /// [`Navigator::step_with_altitude`].
+    pub fn step_counts_at(
         &mut self,
         t: f64,
         gyro_counts: &Vector3<f64>,
@@ -243,6 +266,19 @@ impl Navigator {
     /// gravity) error, see [`super::vertical`].
     pub fn accel_correction(&self) -> f64 {
         self.mech.accel_correction
+    }
+
+    /// The mean body rate `ω_ib^b = α/T` \[rad/s\] and mean specific force `f^b = υ/T`
+    /// \[m/s^2\] over the last completed update, from the compensated increments
+    /// (`α = ΣΔθ`, `υ = ΣΔv` of its samples, `T` its length; body axes of each instant, as the
+    /// sensors integrate). NaN before the first update. The control information of
+    /// [`super::ControlParameters`].
+    pub fn last_update_means(&self) -> (Vector3<f64>, Vector3<f64>) {
+        if self.updates == 0 {
+            return (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN));
+        }
+        let inv = 1.0 / self.last_sums.interval;
+        (self.last_sums.alpha * inv, self.last_sums.upsilon * inv)
     }
 
     /// The damping gains in use (`None` unless the vertical channel is damped).
@@ -346,14 +382,24 @@ impl Navigator {
         altitude: Option<f64>,
     ) -> Result<Option<NavState>> {
         let pending = self.body.prepare(dt, dtheta, dv);
+        let upsilon = self.upsilon + dv;
         let result = match &pending.update {
             Some(update) => {
                 self.mech.update(&self.settings, update, altitude)?;
                 self.t_update = t_sample;
                 self.updates += 1;
+                self.last_sums = UpdateSums {
+                    alpha: update.alpha,
+                    upsilon,
+                    interval: update.interval,
+                };
+                self.upsilon = Vector3::zeros();
                 Some(self.mech.state(t_sample))
             }
-            None => None,
+            None => {
+                self.upsilon = upsilon;
+                None
+            }
         };
         self.body.commit(&pending);
         self.t_sample = t_sample;

@@ -1,0 +1,323 @@
+"""The files that configure a navigation run: the initial state and the run configuration.
+
+**Initial state** (``schuler navigate --init INIT``): either a TOML file with an ``[initial]``
+table::
+
+    [initial]
+    t = 0.0              # s, the time of the state; the first IMU sample after it is used
+    lat_deg = 34.25
+    lon_deg = 108.9
+    h = 380.0            # m above the WGS-84 ellipsoid
+    v_ned = [0.0, 0.0, 0.0]
+    roll_deg = 0.0
+    pitch_deg = 0.0
+    heading_deg = 30.0
+
+or a navigation CSV (``t,lat,lon,h,v_n,v_e,v_d,roll,pitch,heading`` with a header, e.g. the
+simulator's ``truth.csv``) whose first row is the initial state.
+
+**Run configuration** (``--config CONFIG.toml``; every table optional, command-line options
+override it)::
+
+    [navigation]         # the algorithms (schuler.navigation.Config)
+    coning = "optimal"   # optimal | polynomial | previous | none | two-speed
+    samples = 2
+    earth_terms = "midpoint"
+    position = "matrix"  # matrix | lat-lon
+
+    [vertical]
+    mode = "damp3"       # free | hold | damp2 | damp3
+    time_constant = 100.0
+    reference_height = 0.0   # or omit and give a barometer file (--baro)
+    hold_height = 380.0      # for mode = "hold"
+
+    [input]
+    format = "auto"      # auto | csv | psins | text
+    axes = "FRD"         # the file's body axes, e.g. RFU, FLU
+
+    [calibration]        # instrument errors to remove (seed eq 17-21), instrument axes
+    gyro_bias_dph = [0.01, -0.02, 0.005]          # deg/h  (or gyro_bias in rad/s)
+    accel_bias_ug = [50.0, -30.0, 20.0]           # micro-g, g = 9.80665 (or accel_bias, m/s^2)
+    gyro_scale_factor_ppm = [5.0, 5.0, 5.0]       # (or gyro_scale_factor_error, dimensionless)
+    accel_scale_factor_ppm = [50.0, 50.0, 50.0]
+    gyro_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]   # dC of seed eq 19
+    accel_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]  # (or *_misalignment, rad)
+
+    [[waypoint]]         # a route for the guidance parameters
+    name = "A"
+    lat_deg = 34.30
+    lon_deg = 108.95
+
+Errors name the file, the table and the field.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import rotation
+from .navigation import Calibration, Config
+
+DEG = math.pi / 180.0
+ARCSEC = DEG / 3600.0
+DEG_PER_H = DEG / 3600.0
+MICRO_G = 9.80665e-6
+PPM = 1e-6
+
+INITIAL_FIELDS = ("t", "lat_deg", "lon_deg", "h", "v_ned", "roll_deg", "pitch_deg", "heading_deg")
+
+
+class ConfigError(ValueError):
+    """A configuration or initial-state file that cannot be used; the message says where."""
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A route point (radians)."""
+
+    lat: float
+    lon: float
+    name: str = ""
+
+
+@dataclass
+class RunConfig:
+    """Everything a configuration file sets."""
+
+    navigation: Config = field(default_factory=Config)
+    calibration: Calibration | None = None
+    input_format: str = "auto"
+    axes: str | None = None
+    route: list[Waypoint] = field(default_factory=list)
+    initial: np.ndarray | None = None
+
+
+def state_from_angles(
+    t: float,
+    lat: float,
+    lon: float,
+    h: float,
+    v_ned: tuple[float, float, float],
+    roll: float,
+    pitch: float,
+    heading: float,
+) -> np.ndarray:
+    """The 11-number state (radians) from position, velocity and Euler angles (radians)."""
+    c_bn = rotation.attitude_matrix(heading, pitch, roll).T
+    q = rotation.quat_from_dcm(c_bn)
+    return np.array([t, lat, lon, h, *v_ned, *q], dtype=np.float64)
+
+
+def _number(where: str, name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{where}: field {name!r} must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ConfigError(f"{where}: field {name!r} must be finite, got {value!r}")
+    return x
+
+
+def _vector(where: str, name: str, value: Any) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise ConfigError(f"{where}: field {name!r} must be 3 numbers, got {value!r}")
+    return tuple(_number(where, name, v) for v in value)  # type: ignore[return-value]
+
+
+def _matrix(where: str, name: str, value: Any) -> tuple[tuple[float, ...], ...]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise ConfigError(f"{where}: field {name!r} must be 3 rows of 3 numbers, got {value!r}")
+    return tuple(_vector(where, name, row) for row in value)
+
+
+def _unknown(where: str, table: dict[str, Any], allowed: list[str]) -> None:
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown field(s) {', '.join(map(repr, unknown))}; "
+            f"allowed: {', '.join(allowed)}"
+        )
+
+
+def initial_from_table(table: Any, where: str) -> np.ndarray:
+    """The state of an ``[initial]`` table (see the module docs)."""
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: missing table [initial]")
+    missing = [f for f in INITIAL_FIELDS if f not in table]
+    if missing:
+        raise ConfigError(
+            f"{where} [initial]: missing field(s) {', '.join(map(repr, missing))} "
+            f"(an initial state needs {', '.join(INITIAL_FIELDS)})"
+        )
+    _unknown(f"{where} [initial]", table, list(INITIAL_FIELDS))
+    w = f"{where} [initial]"
+    lat = _number(w, "lat_deg", table["lat_deg"])
+    if abs(lat) > 90:
+        raise ConfigError(f"{w}: field 'lat_deg' must be within [-90, 90], got {lat}")
+    return state_from_angles(
+        _number(w, "t", table["t"]),
+        lat * DEG,
+        _number(w, "lon_deg", table["lon_deg"]) * DEG,
+        _number(w, "h", table["h"]),
+        _vector(w, "v_ned", table["v_ned"]),
+        _number(w, "roll_deg", table["roll_deg"]) * DEG,
+        _number(w, "pitch_deg", table["pitch_deg"]) * DEG,
+        _number(w, "heading_deg", table["heading_deg"]) * DEG,
+    )
+
+
+NAV_HEADER = ("t", "lat", "lon", "h", "v_n", "v_e", "v_d", "roll", "pitch", "heading")
+
+
+def initial_from_csv(path: Path) -> np.ndarray:
+    """The first row of a navigation CSV (with its header) as a state."""
+    with path.open(newline="") as f:
+        reader = csv.reader(line for line in f if not line.startswith("#"))
+        header = next(reader, None)
+        row = next(reader, None)
+    if header is None or [h.strip() for h in header[:10]] != list(NAV_HEADER):
+        raise ConfigError(
+            f"{path}: line 1: not a navigation CSV header (expected {','.join(NAV_HEADER)}, "
+            "more columns may follow)"
+        )
+    if row is None:
+        raise ConfigError(f"{path}: no data row after the header")
+    try:
+        values = [float(x) for x in row[:10]]
+    except ValueError:
+        raise ConfigError(f"{path}: line 2: a field is not a number: {','.join(row)}") from None
+    if len(values) < 10 or not all(math.isfinite(v) for v in values):
+        raise ConfigError(f"{path}: line 2: need 10 finite numbers, got {','.join(row)}")
+    t, lat, lon, h, vn, ve, vd, roll, pitch, heading = values
+    return state_from_angles(
+        t, lat * DEG, lon * DEG, h, (vn, ve, vd), roll * DEG, pitch * DEG, heading * DEG
+    )
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML: {error}") from None
+
+
+def load_initial(path: str | Path) -> np.ndarray:
+    """The initial state of ``--init``: a TOML ``[initial]`` table or a navigation CSV."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"{path}: no such file")
+    if path.suffix.lower() == ".toml":
+        return initial_from_table(_read_toml(path).get("initial"), str(path))
+    return initial_from_csv(path)
+
+
+# [calibration] fields: TOML name -> (core field, scale, kind)
+_CALIBRATION = {
+    "gyro_bias": ("gyro_bias", 1.0, "vector"),
+    "gyro_bias_dph": ("gyro_bias", DEG_PER_H, "vector"),
+    "accel_bias": ("accel_bias", 1.0, "vector"),
+    "accel_bias_ug": ("accel_bias", MICRO_G, "vector"),
+    "gyro_scale_factor_error": ("gyro_scale_factor_error", 1.0, "vector"),
+    "gyro_scale_factor_ppm": ("gyro_scale_factor_error", PPM, "vector"),
+    "accel_scale_factor_error": ("accel_scale_factor_error", 1.0, "vector"),
+    "accel_scale_factor_ppm": ("accel_scale_factor_error", PPM, "vector"),
+    "gyro_misalignment": ("gyro_misalignment", 1.0, "matrix"),
+    "gyro_misalignment_arcsec": ("gyro_misalignment", ARCSEC, "matrix"),
+    "accel_misalignment": ("accel_misalignment", 1.0, "matrix"),
+    "accel_misalignment_arcsec": ("accel_misalignment", ARCSEC, "matrix"),
+    "gyro_quantum": ("gyro_quantum", 1.0, "vector"),
+    "gyro_quantum_arcsec": ("gyro_quantum", ARCSEC, "vector"),
+    "accel_quantum": ("accel_quantum", 1.0, "vector"),
+}
+
+
+def calibration_from_table(table: dict[str, Any], where: str) -> Calibration:
+    """The :class:`Calibration` of a ``[calibration]`` table (units by suffix)."""
+    _unknown(where, table, list(_CALIBRATION))
+    values: dict[str, Any] = {}
+    for name, value in table.items():
+        core, scale, kind = _CALIBRATION[name]
+        if core in values:
+            raise ConfigError(f"{where}: {core} is given twice (in two units)")
+        if kind == "vector":
+            values[core] = tuple(scale * x for x in _vector(where, name, value))
+        else:
+            values[core] = tuple(
+                tuple(scale * x for x in row) for row in _matrix(where, name, value)
+            )
+    return Calibration(**values)
+
+
+_NAVIGATION = ["coning", "samples", "earth_terms", "position", "gravity"]
+_VERTICAL = ["mode", "hold_height", "time_constant", "reference_height"]
+_INPUT = ["format", "axes"]
+
+
+def load_config(path: str | Path) -> RunConfig:
+    """Read and check a run configuration (see the module docs)."""
+    path = Path(path)
+    doc = _read_toml(path)
+    _unknown(
+        str(path), doc, ["navigation", "vertical", "input", "calibration", "waypoint", "initial"]
+    )
+    run = RunConfig()
+    nav = doc.get("navigation", {})
+    _unknown(f"{path} [navigation]", nav, _NAVIGATION)
+    options: dict[str, Any] = dict(nav)
+    if "samples" in options:
+        samples = options["samples"]
+        if isinstance(samples, bool) or not isinstance(samples, int):
+            raise ConfigError(f"{path} [navigation]: field 'samples' must be an integer")
+    vertical = doc.get("vertical", {})
+    _unknown(f"{path} [vertical]", vertical, _VERTICAL)
+    for name in ("hold_height", "time_constant", "reference_height"):
+        if name in vertical:
+            options[name] = _number(f"{path} [vertical]", name, vertical[name])
+    if "mode" in vertical:
+        options["vertical"] = vertical["mode"]
+    run.navigation = replace(Config(), **options)
+    inp = doc.get("input", {})
+    _unknown(f"{path} [input]", inp, _INPUT)
+    run.input_format = inp.get("format", "auto")
+    run.axes = inp.get("axes")
+    if "calibration" in doc:
+        run.calibration = calibration_from_table(doc["calibration"], f"{path} [calibration]")
+    for index, wp in enumerate(doc.get("waypoint", [])):
+        where = f"{path} [[waypoint]] {index}"
+        _unknown(where, wp, ["name", "lat_deg", "lon_deg"])
+        for name in ("lat_deg", "lon_deg"):
+            if name not in wp:
+                raise ConfigError(f"{where}: missing field {name!r}")
+        lat = _number(where, "lat_deg", wp["lat_deg"])
+        if abs(lat) > 90:
+            raise ConfigError(f"{where}: field 'lat_deg' must be within [-90, 90], got {lat}")
+        run.route.append(
+            Waypoint(
+                lat * DEG, _number(where, "lon_deg", wp["lon_deg"]) * DEG, str(wp.get("name", ""))
+            )
+        )
+    if "initial" in doc:
+        run.initial = initial_from_table(doc["initial"], str(path))
+    return run
+
+
+__all__ = [
+    "ConfigError",
+    "RunConfig",
+    "Waypoint",
+    "calibration_from_table",
+    "initial_from_csv",
+    "initial_from_table",
+    "load_config",
+    "load_initial",
+    "state_from_angles",
+]
