@@ -205,8 +205,13 @@ def _navigate(args: argparse.Namespace) -> int:
         if getattr(args, name) is not None
     }
     config = replace(run.navigation, **options)
-    if config.vertical == "hold" and config.hold_height is None and initial is not None:
-        config = replace(config, hold_height=float(initial[3]))
+    if config.vertical == "hold" and config.hold_height is None:
+        if initial is not None:
+            config = replace(config, hold_height=float(initial[3]))
+        else:  # the file header's initial state (PSINS): its height
+            header = navigation.file_initial_state(args.imu, args.format or run.input_format)
+            if header is not None:
+                config = replace(config, hold_height=float(header[3]))
     altitude = None
     if args.baro:
         baro = np.loadtxt(args.baro, delimiter=",", skiprows=1, ndmin=2)
@@ -240,6 +245,7 @@ def _navigate(args: argparse.Namespace) -> int:
             format=args.format or run.input_format,
             axes=args.axes or run.axes,
             magnitude_check=not args.no_magnitude_check,
+            rate_model=args.rate_model,
             altitude=altitude,
             progress=lambda rows, done, total: bar.update(done),
         )
@@ -338,7 +344,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--grade", default=None, help="sensor grade preset (default: ideal)")
     sim.add_argument("--seed", type=int, default=None, help="random seed of the sensor errors")
     out_kind = sim.add_mutually_exclusive_group()
-    out_kind.add_argument("--rates", action="store_true", help="write rates instead of increments")
+    out_kind.add_argument(
+        "--rates",
+        action="store_true",
+        help="write rates instead of increments: the mean over each interval (navigate them "
+        "with schuler navigate --rate-model mean)",
+    )
     out_kind.add_argument(
         "--pulses", action="store_true", help="write pulse counts (quantised grades)"
     )
@@ -417,6 +428,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--reference-height", type=float, default=None, help="constant reference altitude [m]"
     )
     nav.add_argument("--baro", metavar="FILE", default=None, help="altitude CSV (t,h_baro)")
+    nav.add_argument(
+        "--rate-model",
+        choices=["sampled", "mean"],
+        default="sampled",
+        help="rate files: the rate at each time stamp (sampled, default; trapezoidal rule) or "
+        "the mean over the interval ending there (mean; what schuler simulate --rates writes)",
+    )
     nav.add_argument(
         "--no-magnitude-check",
         action="store_true",

@@ -287,13 +287,17 @@ def navigate_file(
     format: str = "auto",
     axes: str | None = None,
     magnitude_check: bool = True,
+    rate_model: Literal["sampled", "mean"] = "sampled",
     altitude: tuple[ArrayLike, ArrayLike] | None = None,
     progress: Callable[[int, int, int | None], None] | None = None,
     block_rows: int = 65536,
 ) -> dict[str, Any]:
     """Navigate an IMU file into a navigation CSV, block by block in Rust (memory flat in the
     file's length); ``initial`` None takes the file header's (PSINS). ``altitude = (t, h)`` feeds
-    a damped vertical channel. ``progress(rows, bytes_read, file_bytes)`` is called per block.
+    a damped vertical channel. Rates become increments by ``rate_model``: ``"sampled"`` (the rate
+    at each time stamp; trapezoidal rule, exact for rates linear in time) or ``"mean"`` (the
+    average over the interval ending at the stamp, as ``schuler simulate --rates`` writes;
+    exact). ``progress(rows, bytes_read, file_bytes)`` is called per block.
     Returns a summary (rows read, samples used and skipped, updates written, warnings, final
     state). Rows written before an error stay in the CSV as whole lines."""
     cfg = config if config is not None else Config()
@@ -310,7 +314,12 @@ def navigate_file(
             _initial(initial) if initial is not None else None,
             cfg.to_core(),
             calibration.to_core() if calibration is not None else None,
-            {"format": format, "axes": axes, "magnitude_check": magnitude_check},
+            {
+                "format": format,
+                "axes": axes,
+                "magnitude_check": magnitude_check,
+                "rate_model": rate_model,
+            },
             alt,
             progress,
             block_rows,
@@ -318,4 +327,18 @@ def navigate_file(
     )
 
 
-__all__ = ["Calibration", "Config", "Navigator", "Solution", "navigate", "navigate_file"]
+def file_initial_state(imu: str | Path, format: str = "auto") -> FloatArray | None:
+    """The initial state a file's header gives (PSINS), 11 numbers, or None."""
+    info = _core.imu_file_info(str(imu), {"format": format})
+    return None if info["initial"] is None else np.asarray(info["initial"])
+
+
+__all__ = [
+    "Calibration",
+    "Config",
+    "Navigator",
+    "Solution",
+    "file_initial_state",
+    "navigate",
+    "navigate_file",
+]

@@ -26,14 +26,17 @@ use crate::navigation::{compensation_from_dict, config_from_dict, state_from_arr
 /// Rows per block.
 const DEFAULT_BLOCK_ROWS: usize = 65_536;
 
-/// Increments from rates sampled at the ends of the intervals: `Δθ_k = ½ (ω_{k-1} + ω_k)(t_k -
-/// t_{k-1})`, likewise `Δv`: the exact integrals of rates linear in time over each interval
-/// (the usual model of rate-output IMUs). The first interval after the initial time `t0`
-/// starts at `t0`; without a sample at or before `t0` it takes `ω_1 (t_1 - t_0)`.
+/// Increments from rates. Sampled rates (the rate at each time stamp, `mean = false`):
+/// `Δθ_k = ½ (ω_{k-1} + ω_k)(t_k - t_{k-1})`, likewise `Δv`, the exact integrals of rates linear
+/// in time over each interval; the first interval after the initial time `t0` starts at `t0`,
+/// and without a sample at or before `t0` it takes `ω_1 (t_1 - t_0)`. Mean rates (the average
+/// over the interval ending at the stamp, `mean = true`, as `schuler simulate --rates` writes):
+/// `Δθ_k = ω_k (t_k - t_{k-1})`, exact.
 #[derive(Default)]
 struct RateIntegrator {
     previous: Option<(Vector3<f64>, Vector3<f64>)>,
     t_previous: f64,
+    mean: bool,
 }
 
 impl RateIntegrator {
@@ -49,8 +52,12 @@ impl RateIntegrator {
         omega: Vector3<f64>,
         f: Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let (omega_prev, f_prev) = self.previous.unwrap_or((omega, f));
         let dt = t - self.t_previous.max(t0);
+        if self.mean {
+            self.skip(t, omega, f);
+            return (omega * dt, f * dt);
+        }
+        let (omega_prev, f_prev) = self.previous.unwrap_or((omega, f));
         self.skip(t, omega, f);
         ((omega_prev + omega) * (0.5 * dt), (f_prev + f) * (0.5 * dt))
     }
@@ -163,6 +170,7 @@ pub fn navigate_file<'py>(
     let mut block = ImuBlock::default();
     let mut rates = RateIntegrator {
         t_previous: f64::NEG_INFINITY,
+        mean: rate_model(read)?,
         ..RateIntegrator::default()
     };
     let mut skipped = 0usize;
@@ -306,6 +314,26 @@ fn state_of_row(row: &NavRow) -> NavState {
     }
 }
 
+/// Whether rates are means over each interval (`read["rate_model"] == "mean"`) rather than
+/// samples at the time stamps (`"sampled"`, the default).
+fn rate_model(read: Option<&Bound<'_, PyDict>>) -> PyResult<bool> {
+    let Some(v) = read
+        .map(|d| d.get_item("rate_model"))
+        .transpose()?
+        .flatten()
+    else {
+        return Ok(false);
+    };
+    match v.extract::<String>()?.as_str() {
+        "sampled" => Ok(false),
+        "mean" => Ok(true),
+        other => Err(PyValueError::new_err(format!(
+            "rate_model: unknown {other:?}; use \"sampled\" (rate at each time stamp) or \"mean\" \
+             (average over the interval ending there)"
+        ))),
+    }
+}
+
 fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
     let mut options = ReadOptions::default();
     let Some(d) = read else {
@@ -345,8 +373,33 @@ fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
     Ok(options)
 }
 
+/// What an IMU file is, from its first lines: `format`, `axes`, `kind`, and the header's
+/// initial state (11 numbers) or None.
+#[pyfunction]
+#[pyo3(signature = (imu_path, read=None))]
+pub fn imu_file_info<'py>(
+    py: Python<'py>,
+    imu_path: PathBuf,
+    read: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let options = read_options(read)?;
+    let reader = ImuReader::open(&imu_path, &options).map_err(|e| io_error(py, &e))?;
+    let d = PyDict::new(py);
+    d.set_item("format", reader.format().name())?;
+    d.set_item("axes", reader.axes().name())?;
+    d.set_item("kind", kind_name(reader.kind()))?;
+    d.set_item(
+        "initial",
+        reader
+            .initial()
+            .map(|row| crate::navigation::state_to_array(&state_of_row(row)).to_vec()),
+    )?;
+    Ok(d)
+}
+
 /// Register the functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate_file, m)?)?;
+    m.add_function(wrap_pyfunction!(imu_file_info, m)?)?;
     Ok(())
 }
