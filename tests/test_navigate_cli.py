@@ -245,3 +245,33 @@ def test_bad_initial_states(flight, tmp_path):
     assert result.returncode == 1 and "--init" in result.stderr
     result = run("navigate", imu, "--init", tmp_path / "absent.toml", "-o", tmp_path / "n.csv")
     assert result.returncode == 2 and "no such file" in result.stderr
+
+
+def test_counts_with_stored_scale_factors_from_the_config(tmp_path):
+    """Pulse counts without quanta in the file: the configuration's [calibration] holds the
+    stored scale factors (seed eq 20), and the solution is the exact run's up to quantisation."""
+    from schuler.simulate import grade_model
+
+    model = grade_model("ideal")
+    model["gyro"]["quantum"] = 1e-8
+    model["accel"]["quantum"] = 1e-6
+    sim = simulate(FLIGHT, rate_hz=100.0, errors=model, progress=False)
+    write_outputs(sim, tmp_path, pulses=True)
+    lines = (tmp_path / "imu.csv").read_text().splitlines()
+    truth, nav_csv = tmp_path / "truth.csv", tmp_path / "nav.csv"
+    assert lines[0] == "# gyro_quantum_rad = 1e-08"  # the simulator states its quanta
+    assert run("navigate", tmp_path / "imu.csv", "--init", truth, "-o", nav_csv).returncode == 0
+    bare = _write(tmp_path / "counts.csv", [ln for ln in lines if not ln.startswith("#")])
+    result = run("navigate", bare, "--init", truth, "-o", nav_csv)
+    assert result.returncode == 1 and "quantum" in result.stderr, result.stderr
+    config = tmp_path / "config.toml"
+    config.write_text(
+        "[calibration]\ngyro_quantum = [1e-8, 1e-8, 1e-8]\naccel_quantum = [1e-6, 1e-6, 1e-6]\n"
+    )
+    result = run("navigate", bare, "--init", truth, "-o", nav_csv, "--config", config)
+    assert result.returncode == 0, result.stderr
+    assert "csv counts" in result.stdout
+    position, velocity, attitude = _errors(nav_csv, truth)
+    # Quantisation with carried remainders: errors of one quantum per sample at most, not
+    # accumulating (measured 8.2e-3 m, 2.1e-5 m/s, 1.9e-6 deg; exact run 6.0e-3 m).
+    assert position < 0.03 and velocity < 2e-4 and attitude < 2e-5

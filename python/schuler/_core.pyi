@@ -4,6 +4,8 @@ Batch functions take C-contiguous float64 arrays shaped ``(n, k)`` and return ``
 Matrices travel as 9 numbers row-major, quaternions as 4 numbers scalar first.
 """
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -132,10 +134,51 @@ def navigate_ned(
     dtheta: _A,
     dv: _A,
     initial: list[float],
-    coning: str = "optimal",
-    samples: int = 2,
-    earth_terms: str = "midpoint",
-    position: str = "matrix",
-    vertical: str = "free",
-    hold_height: float | None = None,
-) -> _A: ...
+    config: dict[str, object],
+    calibration: dict[str, object] | None = None,
+    altitude: _A | None = None,
+    counts: bool = False,
+) -> tuple[_A, _A]: ...
+
+class NavigatorCore:
+    def __init__(
+        self,
+        initial: list[float],
+        config: dict[str, object],
+        calibration: dict[str, object] | None = None,
+    ) -> None: ...
+    def push(
+        self, t: _A, dtheta: _A, dv: _A, altitude: _A | None = None, counts: bool = False
+    ) -> tuple[_A, _A]: ...
+    def state(self) -> list[float]: ...
+    @property
+    def samples_per_update(self) -> int: ...
+    @property
+    def buffered_samples(self) -> int: ...
+    @property
+    def updates(self) -> int: ...
+    @property
+    def sample_time(self) -> float: ...
+    @property
+    def accel_correction(self) -> float: ...
+    @property
+    def damping_gains(self) -> tuple[float, float, float] | None: ...
+
+# files (crates/schuler-io through crates/schuler-py/src/pipeline.rs)
+class FileFormatError(SchulerError):
+    path: str | None
+    row: int | None
+    hint: str
+
+def navigate_file(
+    imu_path: str,
+    out_path: str,
+    initial: list[float] | None,
+    config: dict[str, object],
+    calibration: dict[str, object] | None = None,
+    read: dict[str, object] | None = None,
+    altitude: tuple[_A, _A] | None = None,
+    progress: Callable[[int, int, int | None], None] | None = None,
+    block_rows: int = 65536,
+) -> dict[str, object]: ...
+def imu_file_info(imu_path: str, read: dict[str, object] | None = None) -> dict[str, object]: ...

@@ -271,7 +271,13 @@ def write_outputs(
         data = np.column_stack(
             [t, sim.measured["gyro_counts"][keep], sim.measured["accel_counts"][keep]]
         )
-        files.write_csv(path, files.COUNT_COLUMNS, data, integer_columns=range(1, 7))
+        quanta = [
+            f"gyro_quantum_rad = {meta['gyro_quantum_rad']!r}",
+            f"accel_quantum_mps = {meta['accel_quantum_mps']!r}",
+        ]  # the stored scale factors q_c, as schuler-io's counts CSV reader expects them
+        files.write_csv(
+            path, files.COUNT_COLUMNS, data, comments=quanta, integer_columns=range(1, 7)
+        )
     elif rates:
         meta["imu"] = "rates (mean over each interval)"
         dt = 1.0 / sim.rate_hz  # every interval lasts exactly 1/rate

@@ -135,7 +135,12 @@ pub fn navigate_file<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
-    let options = read_options(read)?;
+    let mut options = read_options(read)?;
+    // The calibration's stored scale factors turn a counts CSV's counts into increments (seed
+    // eq 20); they override the file's comment (PSINS files keep their own header's).
+    let stored = compensation.calibration();
+    options.gyro_quantum = stored.gyro_quantum.map(Into::into).or(options.gyro_quantum);
+    options.accel_quantum = stored.accel_quantum.map(Into::into).or(options.accel_quantum);
     let mut reader = ImuReader::open(&imu_path, &options).map_err(|e| io_error(py, &e))?;
     let initial = match (initial, reader.initial()) {
         (Some(s), _) => state_from_array(s),
