@@ -12,7 +12,10 @@
 //! * [`Navigator`]: streaming, one sample per [`Navigator::step`], no heap, about 1.7 kB;
 //! * [`navigate`] and [`Navigator::run`]: a whole series in one call, with the same numbers;
 //! * [`NavConfig`]: the algorithm choices; [`Vertical`] and the loops of [`vertical`];
-//! * [`NavState`]: the output record.
+//! * [`NavState`]: the output record;
+//! * [`parameters`]: navigation, guidance and control parameters per output epoch (ground
+//!   speed, track, drift angle, distance flown and to go, cross-track error, body rates; seed
+//!   导航参数), on Vincenty's ellipsoidal geodesics.
 //!
 //! ## Body increments
 //!
@@ -136,6 +139,7 @@ mod compensation;
 mod config;
 mod local_level;
 mod navigator;
+pub mod parameters;
 mod state;
 pub mod vertical;
 
@@ -143,5 +147,11 @@ pub use batch::{navigate, ImuSeries, InputKind};
 pub use compensation::{Calibration, Compensation, MAX_MISALIGNMENT, MAX_SCALE_FACTOR_ERROR};
 pub use config::{Algorithm, AltitudeReference, EarthTerms, NavConfig, PositionUpdate, Vertical};
 pub use navigator::Navigator;
+pub use parameters::{
+    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse,
+    ControlParameters, Geodesic, GeodesicPoint, Guidance, GuidanceParameters, Leg,
+    MotionParameters, NavParameters, ParameterUnit, Route, Waypoint, MIN_LEG_LENGTH,
+    MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
+};
 pub use state::{NavState, MAX_LATITUDE};
 pub use vertical::{vertical_gradient, DampingGains};

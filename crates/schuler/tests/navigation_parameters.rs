@@ -1,0 +1,1081 @@
+//! Navigation, guidance and control parameters (`schuler::navigation::parameters`): the
+//! geodesics against published check values and closed forms, the motion and guidance
+//! quantities in closed-form cases, the switching along a route, the control information of
+//! the navigator at rest and in a turn, and a whole run of the navigator on a simulated
+//! turn-and-climb profile compared with the parameters of the truth.
+//!
+//! Run with `cargo test -p schuler --release --test navigation_parameters -- --nocapture` to
+//! see the measured errors.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::time::Instant;
+
+use nalgebra::{Quaternion, Vector3};
+use schuler::earth::{normal_gravity, omega_ie_n, Ellipsoid, WGS84};
+use schuler::navigation::{
+    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse, Compensation,
+    ControlParameters, Guidance, MotionParameters, NavConfig, NavState, Navigator, ParameterUnit,
+    Route, Waypoint, MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
+};
+use schuler::rotation::{attitude_matrix, euler_angles, quat_from_dcm};
+use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
+use schuler::sim::TruthState;
+use schuler::Error;
+
+fn deg(x: f64) -> f64 {
+    x.to_radians()
+}
+
+/// Degrees, minutes, seconds to radians (the sign of the first non-zero part applies).
+fn dms(d: f64, m: f64, s: f64) -> f64 {
+    let sign = if d < 0.0 || (d == 0.0 && m < 0.0) {
+        -1.0
+    } else {
+        1.0
+    };
+    sign * deg(d.abs() + m.abs() / 60.0 + s / 3600.0)
+}
+
+fn arcsec(x: f64) -> f64 {
+    x.to_degrees() * 3600.0
+}
+
+/// Difference of two angles wrapped into `(-pi, pi]`.
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(TAU);
+    if d > PI {
+        d - TAU
+    } else {
+        d
+    }
+}
+
+fn state(lat: f64, lon: f64, h: f64, v_n: Vector3<f64>, heading: f64, pitch: f64) -> NavState {
+    NavState {
+        t: 0.0,
+        lat,
+        lon,
+        h,
+        v_n,
+        q_nb: quat_from_dcm(&attitude_matrix(heading, pitch, 0.0).transpose()),
+    }
+}
+
+/// Meridian arc from the equator to `lat` \[rad\] by Helmert's series in the third flattening
+/// `n = f/(2 - f)` to `n⁴` (F. R. Helmert, *Die mathematischen und physikalischen Theorieen
+/// der höheren Geodäsie*, vol. 1, 1880; truncation below 1e-7 m for the Earth):
+/// `M = a/(1+n) [(1 + n²/4 + n⁴/64) φ - 3/2 (n - n³/8) sin 2φ + 15/16 (n² - n⁴/4) sin 4φ
+///  - 35/48 n³ sin 6φ + 315/512 n⁴ sin 8φ]`.
+fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
+    let n = e.f / (2.0 - e.f);
+    let (n2, n3, n4) = (n * n, n * n * n, n * n * n * n);
+    e.a / (1.0 + n)
+        * ((1.0 + n2 / 4.0 + n4 / 64.0) * lat - 1.5 * (n - n3 / 8.0) * (2.0 * lat).sin()
+            + 15.0 / 16.0 * (n2 - n4 / 4.0) * (4.0 * lat).sin()
+            - 35.0 / 48.0 * n3 * (6.0 * lat).sin()
+            + 315.0 / 512.0 * n4 * (8.0 * lat).sin())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Geodesics
+// ---------------------------------------------------------------------------------------------
+
+const BESSEL: Ellipsoid = Ellipsoid {
+    a: 6_377_397.155,
+    f: 1.0 / 299.152_812_8,
+    ..WGS84
+};
+const INTERNATIONAL: Ellipsoid = Ellipsoid {
+    a: 6_378_388.0,
+    f: 1.0 / 297.0,
+    ..WGS84
+};
+
+/// Vincenty 1975 (Survey Review 23(176), Table II, p. 92): lines (a) on Bessel's ellipsoid
+/// and (b)-(e) on the International: `lat1, lat2, L, s, alpha1, alpha2` (forward azimuth at
+/// point 2).
+fn vincenty_lines() -> [(Ellipsoid, [f64; 6]); 5] {
+    [
+        (
+            BESSEL,
+            [
+                dms(55.0, 45.0, 0.0),
+                dms(-33.0, 26.0, 0.0),
+                dms(108.0, 13.0, 0.0),
+                14_110_526.170,
+                dms(96.0, 36.0, 8.79960),
+                dms(137.0, 52.0, 22.01454),
+            ],
+        ),
+        (
+            INTERNATIONAL,
+            [
+                dms(37.0, 19.0, 54.95367),
+                dms(26.0, 7.0, 42.83946),
+                dms(41.0, 28.0, 35.50729),
+                4_085_966.703,
+                dms(95.0, 27.0, 59.63089),
+                dms(118.0, 5.0, 58.96161),
+            ],
+        ),
+        (
+            INTERNATIONAL,
+            [
+                dms(35.0, 16.0, 11.24862),
+                dms(67.0, 22.0, 14.77638),
+                dms(137.0, 47.0, 28.31435),
+                8_084_823.839,
+                dms(15.0, 44.0, 23.74850),
+                dms(144.0, 55.0, 39.92147),
+            ],
+        ),
+        (
+            INTERNATIONAL,
+            [
+                dms(1.0, 0.0, 0.0),
+                dms(0.0, -59.0, 53.83076),
+                dms(179.0, 17.0, 48.02997),
+                19_960_000.000,
+                dms(89.0, 0.0, 0.0),
+                dms(91.0, 0.0, 6.11733),
+            ],
+        ),
+        (
+            INTERNATIONAL,
+            [
+                dms(1.0, 0.0, 0.0),
+                dms(1.0, 1.0, 15.18952),
+                dms(179.0, 46.0, 17.84244),
+                19_780_006.558,
+                dms(4.0, 59.0, 59.99995),
+                dms(174.0, 59.0, 59.88481),
+            ],
+        ),
+    ]
+}
+
+#[test]
+fn geodesics_reproduce_vincentys_test_lines() {
+    let (mut ds, mut daz, mut dpos) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (k, (e, [lat1, lat2, l, s, az1, az2])) in vincenty_lines().into_iter().enumerate() {
+        let g = try_geodesic_inverse(&e, lat1, 0.0, lat2, l).unwrap();
+        let (e_s, e_1, e_2) = (
+            (g.distance - s).abs(),
+            arcsec(angle_diff(g.azimuth1, az1)).abs(),
+            arcsec(angle_diff(g.azimuth2, az2)).abs(),
+        );
+        println!(
+            "line ({}) inverse: s {e_s:.1e} m, az1 {e_1:.1e}\", az2 {e_2:.1e}\"",
+            k + 1
+        );
+        // The printed positions are rounded to 1e-5": near the antipode (line d) that moves
+        // the azimuths by 1e-3" (pyproj's exact inverse of the printed positions differs from
+        // the printed azimuths by as much).
+        let az_tolerance = if k == 3 { 2e-3 } else { 1e-4 };
+        assert!(
+            e_s < 1e-3 && e_1 < az_tolerance && e_2 < az_tolerance,
+            "line {k}"
+        );
+        let p = try_geodesic_direct(&e, lat1, 0.0, az1, s).unwrap();
+        let (e_lat, e_lon, e_az) = (
+            arcsec(p.lat - lat2).abs(),
+            arcsec(angle_diff(p.lon, l)).abs(),
+            arcsec(angle_diff(p.azimuth, az2)).abs(),
+        );
+        println!(
+            "line ({}) direct: lat {e_lat:.1e}\", L {e_lon:.1e}\", az2 {e_az:.1e}\"",
+            k + 1
+        );
+        assert!(e_lat < 1e-4 && e_lon < 1e-4 && e_az < 1e-4, "line {k}");
+        ds = ds.max(e_s);
+        daz = daz.max(e_az);
+        if k != 3 {
+            daz = daz.max(e_1).max(e_2);
+        }
+        dpos = dpos.max(e_lat).max(e_lon);
+    }
+    println!(
+        "Vincenty 1975 lines: distance {ds:.1e} m, azimuth {daz:.1e}\" (inverse of line d \
+         excepted), position {dpos:.1e}\""
+    );
+}
+
+#[test]
+fn geodesics_reproduce_karneys_examples() {
+    // Karney 2013 ("Algorithms for geodesics", J. Geodesy 87, 43-55), Table 2: the direct
+    // problem on WGS-84 from 40 deg N at azimuth 30 deg over 10,000 km.
+    let p = geodesic_direct(&WGS84, deg(40.0), 0.0, deg(30.0), 10_000_000.0);
+    let e = [
+        (p.lat.to_degrees() - 41.793_310_205_06).abs(),
+        (p.lon.to_degrees() - 137.844_900_043_77).abs(),
+        (p.azimuth.to_degrees() - 149.090_169_318_07).abs(),
+    ];
+    println!(
+        "Karney Table 2 (direct, 10,000 km): lat {:.1e}, lon {:.1e}, az2 {:.1e} deg",
+        e[0], e[1], e[2]
+    );
+    assert!(e.iter().all(|x| *x < 1e-9), "{e:?}");
+    let g = geodesic_inverse(&WGS84, deg(40.0), 0.0, p.lat, p.lon);
+    assert!((g.distance - 1e7).abs() < 1e-6 && (g.azimuth1 - deg(30.0)).abs() < 1e-12);
+    // Table 3: a short inverse line of 4.9 m (values printed to 1e-6 deg and 1e-6 m).
+    let g = geodesic_inverse(&WGS84, deg(-30.123_45), 0.0, deg(-30.123_44), deg(0.000_05));
+    let e = [
+        (g.distance - 4.944_208).abs(),
+        (g.azimuth1.to_degrees() - 77.043_533).abs(),
+        (g.azimuth2.to_degrees() - 77.043_508).abs(),
+    ];
+    println!(
+        "Karney Table 3 (inverse, 4.9 m): s {:.1e} m, az1 {:.1e}, az2 {:.1e} deg",
+        e[0], e[1], e[2]
+    );
+    assert!(e[0] < 1e-6 && e[1] < 1e-6 && e[2] < 1e-6, "{e:?}");
+}
+
+#[test]
+fn geodesics_along_meridians_and_the_equator() {
+    // The quarter meridian of WGS-84 is 10,001,965.729 m (e.g. Karney 2011, J. Geodesy 85,
+    // "Transverse Mercator with an accuracy of a few nanometers", §1).
+    let quarter = geodesic_inverse(&WGS84, 0.0, 0.3, FRAC_PI_2, 0.3).distance;
+    assert!((quarter - 10_001_965.729).abs() < 1e-3, "{quarter}");
+    assert!((meridian_arc(&WGS84, FRAC_PI_2) - 10_001_965.729).abs() < 1e-3);
+    let mut worst = 0.0_f64;
+    for (lat1, lat2) in [
+        (0.0, 1.0),
+        (-10.0, 25.0),
+        (30.0, 31.0),
+        (45.0, 45.001),
+        (60.0, 89.0),
+        (-89.5, -20.0),
+    ] {
+        let (lat1, lat2) = (deg(lat1), deg(lat2));
+        let g = geodesic_inverse(&WGS84, lat1, 1.0, lat2, 1.0);
+        let arc = meridian_arc(&WGS84, lat2) - meridian_arc(&WGS84, lat1);
+        worst = worst.max((g.distance - arc).abs());
+        assert!(g.azimuth1.abs() < 1e-15 && g.azimuth2.abs() < 1e-15);
+        let p = geodesic_direct(&WGS84, lat1, 1.0, 0.0, arc);
+        assert!((p.lat - lat2).abs() * WGS84.a < 1e-5 && (p.lon - 1.0).abs() < 1e-15);
+    }
+    // Vincenty's series stop at u⁸: 3e-6 m on the long arcs (7e-13 of the length), where
+    // Helmert's series agrees with pyproj's exact geodesic to 5e-8 m.
+    println!("meridian arcs vs Helmert's series: {worst:.1e} m");
+    assert!(worst < 1e-5);
+    let mut worst = 0.0_f64;
+    for dlon in [1e-6, 0.01, 1.0, 2.5, 3.1] {
+        let g = geodesic_inverse(&WGS84, 0.0, -0.2, 0.0, -0.2 + dlon);
+        worst = worst.max((g.distance - WGS84.a * dlon).abs());
+        assert!((g.azimuth1 - FRAC_PI_2).abs() < 1e-15 && (g.azimuth2 - FRAC_PI_2).abs() < 1e-15);
+        // Westward: azimuth 270 deg.
+        let w = geodesic_inverse(&WGS84, 0.0, 0.0, 0.0, -dlon);
+        assert!((w.azimuth1 - 1.5 * PI).abs() < 1e-15);
+    }
+    println!("equatorial arcs vs a dlon: {worst:.1e} m");
+    assert!(worst < 1e-7);
+}
+
+#[test]
+fn geodesics_round_trip_and_edge_cases() {
+    // Direct then inverse recovers distance and azimuths, backwards too, across the date line.
+    // The azimuths of short lines carry the rounding of the positions (1e-16 rad, 1e-9 m):
+    // their error times the distance, the lateral error, is what is bounded.
+    let mut worst = (0.0_f64, 0.0_f64);
+    for &(lat, lon, az) in &[
+        (0.5_f64, 3.1_f64, 0.3_f64),
+        (-1.2, -3.0, 4.0),
+        (1.5, 0.0, 2.0),
+        (0.0, 1.0, 0.0),
+    ] {
+        for s in [0.5, 2_000.0, 400_000.0, 5_000_000.0, -80_000.0] {
+            let p = geodesic_direct(&WGS84, lat, lon, az, s);
+            let g = geodesic_inverse(&WGS84, lat, lon, p.lat, p.lon);
+            let forward = if s > 0.0 { az } else { az + PI };
+            let backward = if s > 0.0 { 0.0 } else { PI };
+            worst.0 = worst.0.max((g.distance - s.abs()).abs());
+            worst.1 = worst.1.max(angle_diff(g.azimuth1, forward).abs() * s.abs());
+            worst.1 = worst
+                .1
+                .max(angle_diff(g.azimuth2, p.azimuth + backward).abs() * s.abs());
+        }
+    }
+    println!(
+        "direct/inverse round trips: distance {:.1e} m, azimuths (lateral) {:.1e} m",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-7 && worst.1 < 1e-7);
+    // Coincident points: no length, no direction.
+    let g = geodesic_inverse(&WGS84, 0.3, 0.2, 0.3, 0.2);
+    assert!(g.distance == 0.0 && g.azimuth1.is_nan());
+    // Nearly antipodal points: Vincenty's iteration gives up, reported, never a panic
+    // (Karney 2013, Table 4's line, -30 deg to 29.9 deg over 179.8 deg of longitude).
+    let e = try_geodesic_inverse(&WGS84, deg(-30.0), 0.0, deg(29.9), deg(179.8)).unwrap_err();
+    assert_eq!(e.arg(), "lat2");
+    assert!(e.to_string().contains("antipodal"), "{e}");
+    assert!(geodesic_inverse(&WGS84, 0.0, 0.0, 0.0, PI)
+        .distance
+        .is_nan());
+    // Bad input names the argument.
+    let e = try_geodesic_inverse(&WGS84, 2.0, 0.0, 0.0, 0.0).unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { arg: "lat1", .. }));
+    let e = try_geodesic_direct(&WGS84, 0.0, 0.0, 0.0, f64::NAN).unwrap_err();
+    assert!(matches!(
+        e,
+        Error::NonFinite {
+            arg: "distance",
+            ..
+        }
+    ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Motion
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn motion_of_straight_crabbed_and_climbing_flight() {
+    // Straight and level east at 250 m/s, nose east.
+    let m = MotionParameters::from_state(&state(
+        0.5,
+        0.1,
+        9000.0,
+        Vector3::new(0.0, 250.0, 0.0),
+        deg(90.0),
+        0.0,
+    ));
+    assert!((m.ground_speed - 250.0).abs() < 1e-12);
+    assert!((m.track - deg(90.0)).abs() < 1e-15);
+    assert!(m.drift_angle.abs() < 1e-12 && m.flight_path_angle == 0.0);
+    // Crabbed into a wind from the right: nose 80 deg, track 90 deg, drift +10 deg.
+    let m = MotionParameters::from_state(&state(
+        0.5,
+        0.1,
+        9000.0,
+        Vector3::new(0.0, 250.0, 0.0),
+        deg(80.0),
+        0.0,
+    ));
+    assert!(
+        (m.drift_angle - deg(10.0)).abs() < 1e-12,
+        "{}",
+        m.drift_angle
+    );
+    // Across north: track 5 deg, heading 355 deg -> drift +10 deg; track 355, heading 5 -> -10.
+    let v = |track: f64| 100.0 * Vector3::new(deg(track).cos(), deg(track).sin(), 0.0);
+    let m = MotionParameters::from_state(&state(0.5, 0.1, 0.0, v(5.0), deg(355.0), 0.0));
+    assert!((m.drift_angle - deg(10.0)).abs() < 1e-12);
+    let m = MotionParameters::from_state(&state(0.5, 0.1, 0.0, v(355.0), deg(5.0), 0.0));
+    assert!((m.track - deg(355.0)).abs() < 1e-12 && (m.drift_angle + deg(10.0)).abs() < 1e-12);
+    // Climbing at 10 m/s at 100 m/s over the ground, pitched up 8 deg.
+    let m = MotionParameters::from_state(&state(
+        0.5,
+        0.1,
+        0.0,
+        Vector3::new(60.0, 80.0, -10.0),
+        0.0,
+        deg(8.0),
+    ));
+    assert!((m.ground_speed - 100.0).abs() < 1e-12);
+    assert!((m.flight_path_angle - 0.1_f64.atan()).abs() < 1e-15);
+    assert!((m.track - 80_f64.atan2(60.0)).abs() < 1e-15);
+    // Straight up: no track, flight path 90 deg; at rest nothing is defined.
+    let m = MotionParameters::from_state(&state(
+        0.5,
+        0.1,
+        0.0,
+        Vector3::new(0.0, 0.0, -5.0),
+        0.0,
+        0.0,
+    ));
+    assert!(m.track.is_nan() && m.drift_angle.is_nan());
+    assert!((m.flight_path_angle - FRAC_PI_2).abs() < 1e-15);
+    let slow = Vector3::new(0.5 * MIN_TRACK_SPEED, 0.0, 0.0);
+    let m = MotionParameters::from_state(&state(0.5, 0.1, 0.0, slow, 0.0, 0.0));
+    assert!(m.track.is_nan() && m.flight_path_angle.is_nan() && m.ground_speed > 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Control information through the navigator
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn control_at_rest_is_earth_rate_and_minus_g() {
+    let lat = deg(40.0);
+    let initial = NavState {
+        t: 0.0,
+        lat,
+        lon: 0.3,
+        h: 0.0,
+        v_n: Vector3::zeros(),
+        q_nb: Quaternion::identity(),
+    };
+    let mut nav = Navigator::new(initial, NavConfig::default(), Compensation::none()).unwrap();
+    let (w0, f0) = nav.last_update_means();
+    assert!(w0.iter().chain(f0.iter()).all(|x| x.is_nan()));
+    let c0 = ControlParameters::new(&initial, &w0, &f0);
+    assert!(c0.heading_rate.is_nan() && c0.pitch_rate.is_nan() && c0.roll_rate.is_nan());
+    let dt = 0.01;
+    let omega = omega_ie_n(&WGS84, lat);
+    let g = normal_gravity(lat, 0.0);
+    let (dtheta, dv) = (omega * dt, Vector3::new(0.0, 0.0, -g * dt));
+    let mut worst = (0.0_f64, 0.0_f64, 0.0_f64);
+    for _ in 0..1000 {
+        if let Some(s) = nav.step(dt, &dtheta, &dv).unwrap() {
+            let (w, f) = nav.last_update_means();
+            let c = ControlParameters::new(&s, &w, &f);
+            worst.0 = worst.0.max((w - omega).amax());
+            worst.1 = worst.1.max((f - Vector3::new(0.0, 0.0, -g)).amax());
+            worst.2 = worst.2.max(
+                c.heading_rate
+                    .abs()
+                    .max(c.pitch_rate.abs())
+                    .max(c.roll_rate.abs()),
+            );
+        }
+    }
+    println!(
+        "at rest: body rate {:.1e} rad/s, specific force {:.1e} m/s^2, Euler rates {:.1e} rad/s",
+        worst.0, worst.1, worst.2
+    );
+    assert!(worst.0 < 1e-18 && worst.1 < 1e-14 && worst.2 < 1e-15);
+    // A failed step changes nothing.
+    let before = nav.last_update_means();
+    assert!(nav.step(-1.0, &dtheta, &dv).is_err());
+    assert!(nav.step(dt, &Vector3::repeat(f64::NAN), &dv).is_err());
+    assert_eq!(nav.last_update_means(), before);
+}
+
+#[test]
+fn last_update_means_are_the_compensated_sums_over_the_interval() {
+    // Four samples per update of varying length; no compensation: the means are ΣΔθ/T, ΣΔv/T.
+    let initial = NavState {
+        t: 0.0,
+        lat: 0.5,
+        lon: 0.0,
+        h: 0.0,
+        v_n: Vector3::zeros(),
+        q_nb: Quaternion::identity(),
+    };
+    let config = NavConfig {
+        algorithm: schuler::navigation::Algorithm::TwoSpeed { samples: 4 },
+        ..NavConfig::default()
+    };
+    let mut nav = Navigator::new(initial, config, Compensation::none()).unwrap();
+    let (mut sum_theta, mut sum_v, mut interval) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+    for k in 0..12 {
+        let dt = 0.01 + 1e-3 * f64::from(k % 3);
+        let x = f64::from(k);
+        let dtheta = Vector3::new(1e-4 * x.sin(), 2e-4, -1e-4 * x);
+        let dv = Vector3::new(0.01 * x, -0.02, -0.098 + 1e-3 * x.cos());
+        sum_theta += dtheta;
+        sum_v += dv;
+        interval += dt;
+        if nav.step(dt, &dtheta, &dv).unwrap().is_some() {
+            let (w, f) = nav.last_update_means();
+            assert!((w - sum_theta / interval).amax() < 1e-16);
+            assert!((f - sum_v / interval).amax() < 1e-14);
+            (sum_theta, sum_v, interval) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+        }
+    }
+    assert_eq!(nav.updates(), 3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Guidance
+// ---------------------------------------------------------------------------------------------
+
+fn at(lat: f64, lon: f64, v_n: Vector3<f64>, heading: f64) -> NavState {
+    state(lat, lon, 1000.0, v_n, heading, 0.0)
+}
+
+#[test]
+fn cross_track_of_a_parallel_offset_track() {
+    // Leg along the equator, eastward: the perpendicular geodesics are meridians, so a point
+    // at latitude phi is |M(phi)| off track (left, negative, to the north) and abeam of the
+    // equator point below it, a lon along.
+    let start = at(0.0, 0.0, Vector3::new(0.0, 200.0, 0.0), deg(90.0));
+    let route = || Route::new(vec![Waypoint::new(0.0, deg(2.0))]).unwrap();
+    let mut worst = (0.0_f64, 0.0_f64, 0.0_f64);
+    for lat_deg in [0.01, -0.01, 0.5, -0.5, 3.0] {
+        for lon_deg in [-0.1, 0.3, 1.0, 1.7] {
+            let mut guidance = Guidance::new(&start, route(), 0.0).unwrap();
+            let here = at(
+                deg(lat_deg),
+                deg(lon_deg),
+                Vector3::new(0.0, 200.0, 0.0),
+                deg(90.0),
+            );
+            let g = guidance.update(&here).unwrap();
+            let expected = -meridian_arc(&WGS84, deg(lat_deg));
+            worst.0 = worst.0.max((g.cross_track - expected).abs());
+            worst.1 = worst.1.max((g.along_track - WGS84.a * deg(lon_deg)).abs());
+            worst.2 = worst.2.max((g.desired_track - FRAC_PI_2).abs());
+            assert_eq!(g.waypoint, Some(0));
+        }
+    }
+    println!(
+        "parallel offset track: cross-track {:.1e} m, along-track {:.1e} m, desired track \
+         {:.1e} rad",
+        worst.0, worst.1, worst.2
+    );
+    assert!(worst.0 < 1e-5 && worst.1 < 1e-5 && worst.2 < 1e-12);
+}
+
+#[test]
+fn the_foot_of_the_perpendicular_is_perpendicular() {
+    // For points around legs in many places and directions: from the foot X at the leg's
+    // azimuth alpha_X, the geodesic at alpha_X + 90 deg over the cross-track distance reaches
+    // the point, and X lies on the leg at the along-track distance.
+    let mut worst = (0.0_f64, 0.0_f64);
+    for &(lat0, lon0, az, length) in &[
+        (deg(30.0), deg(114.0), deg(40.0), 300_000.0),
+        (deg(-60.0), deg(179.0), deg(100.0), 800_000.0),
+        (deg(75.0), deg(-20.0), deg(-10.0), 1_500_000.0),
+        (deg(5.0), deg(10.0), deg(200.0), 50_000.0),
+    ] {
+        let end = geodesic_direct(&WGS84, lat0, lon0, az, length);
+        let start = at(lat0, lon0, Vector3::zeros(), 0.0);
+        for &(along, cross) in &[
+            (0.3, 20_000.0),
+            (0.9, -150_000.0),
+            (0.5, 1.0),
+            (-0.2, 5_000.0),
+            (0.7, 0.0),
+        ] {
+            let x = geodesic_direct(&WGS84, lat0, lon0, az, along * length);
+            let p = geodesic_direct(&WGS84, x.lat, x.lon, x.azimuth + FRAC_PI_2, cross);
+            let route = Route::new(vec![Waypoint::new(end.lat, end.lon)]).unwrap();
+            let mut guidance = Guidance::new(&start, route, 0.0).unwrap();
+            let g = guidance
+                .update(&at(p.lat, p.lon, Vector3::zeros(), 0.0))
+                .unwrap();
+            worst.0 = worst.0.max((g.cross_track - cross).abs());
+            worst.1 = worst.1.max((g.along_track - along * length).abs());
+            assert!(angle_diff(g.desired_track, x.azimuth).abs() < 1e-9);
+        }
+    }
+    println!(
+        "perpendicular feet: cross-track {:.1e} m, along-track {:.1e} m",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-5 && worst.1 < 1e-5);
+}
+
+#[test]
+fn a_square_route_is_flown_and_switched() {
+    // A 0.1 deg square from the equator: east, north, west, south back to the start, flown at
+    // 100 m/s along the geodesic legs with an epoch every 0.5 s (50 m), capture radius 100 m.
+    let side = deg(0.1);
+    let waypoints = [(0.0, side), (side, side), (side, 0.0), (0.0, 0.0)];
+    let route = Route::new(
+        waypoints
+            .iter()
+            .enumerate()
+            .map(|(k, &(lat, lon))| Waypoint::new(lat, lon).with_name(format!("WP{k}")))
+            .collect(),
+    )
+    .unwrap();
+    let speed = 100.0;
+    let start = at(0.0, 0.0, Vector3::new(0.0, speed, 0.0), deg(90.0));
+    // Leg lengths: the equator a dlon, the meridian arc, the parallel arc (the geodesic is a
+    // hair shorter), the meridian arc.
+    let leg0 = geodesic_inverse(&WGS84, 0.0, 0.0, 0.0, side);
+    let meridian = meridian_arc(&WGS84, side);
+    let legs = route.legs();
+    assert!((leg0.distance - WGS84.a * side).abs() < 1e-8);
+    assert!((legs[0].length - meridian).abs() < 1e-6 && (legs[2].length - meridian).abs() < 1e-6);
+    let parallel = WGS84.transverse_radius(side) * side.cos() * side;
+    assert!(legs[1].length <= parallel && parallel - legs[1].length < 1e-3);
+    let mut leg_list = vec![(0.0, 0.0, leg0.azimuth1, leg0.distance)];
+    leg_list.extend(legs.iter().map(|l| (l.lat, l.lon, l.azimuth, l.length)));
+    let total: f64 = leg_list.iter().map(|l| l.3).sum();
+    println!(
+        "square legs: {:?} m",
+        leg_list.iter().map(|l| l.3).collect::<Vec<_>>()
+    );
+
+    let capture = 100.0;
+    let mut guidance = Guidance::new(&start, route, capture).unwrap();
+    let (step, mut s, mut previous) = (50.0, 0.0, (0.0, 0.0));
+    let mut chords = 0.0;
+    let mut worst = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut switches = vec![];
+    let mut active_before = Some(0);
+    while s <= total + 1e-9 {
+        // The point at path length s and the local direction of its leg.
+        let (mut k, mut base) = (0, 0.0);
+        while k + 1 < leg_list.len() && s > base + leg_list[k].3 {
+            base += leg_list[k].3;
+            k += 1;
+        }
+        let (lat0, lon0, az0, _) = leg_list[k];
+        let p = geodesic_direct(&WGS84, lat0, lon0, az0, s - base);
+        let v_n = speed * Vector3::new(p.azimuth.cos(), p.azimuth.sin(), 0.0);
+        let here = NavState {
+            t: s / speed,
+            ..at(p.lat, p.lon, v_n, p.azimuth)
+        };
+        chords += geodesic_inverse(&WGS84, previous.0, previous.1, p.lat, p.lon).distance;
+        previous = (p.lat, p.lon);
+        let g = guidance.update(&here).unwrap();
+        // The expected waypoint: the first whose corner is more than the capture radius ahead.
+        let mut expected = None;
+        let mut corner = 0.0;
+        for (j, leg) in leg_list.iter().enumerate() {
+            corner += leg.3;
+            if corner - s > capture {
+                expected = Some(j);
+                break;
+            }
+        }
+        assert_eq!(g.waypoint, expected, "at s = {s}");
+        if g.waypoint != active_before {
+            switches.push((s, g.waypoint));
+            active_before = g.waypoint;
+        }
+        if g.waypoint == Some(k) {
+            let along = s - base;
+            worst.0 = worst.0.max(g.cross_track.abs());
+            worst.1 = worst.1.max((g.along_track - along).abs());
+            worst.1 = worst
+                .1
+                .max((g.distance_to_go - (leg_list[k].3 - along)).abs());
+            worst.2 = worst.2.max(angle_diff(g.desired_track, p.azimuth).abs());
+            let ttg = (leg_list[k].3 - along) / speed;
+            assert!(
+                (g.time_to_go - ttg).abs() < 1e-6 * ttg.max(1.0),
+                "{} vs {ttg}",
+                g.time_to_go
+            );
+        } else if let Some(w) = g.waypoint {
+            // Just past a corner, heading for the waypoint after the next one is impossible.
+            assert_eq!(w, k + 1);
+        } else {
+            assert!(g.distance_to_go.is_nan() && g.time_to_go.is_nan() && g.bearing.is_nan());
+        }
+        s += step;
+    }
+    println!(
+        "square: switches at {switches:?}; on-leg errors: cross {:.1e} m, along/to go {:.1e} \
+         m, desired track {:.1e} rad",
+        worst.0, worst.1, worst.2
+    );
+    assert_eq!(switches.len(), 4);
+    assert!(guidance.active_waypoint().is_none() && guidance.active_leg().is_none());
+    assert!(worst.0 < 1e-6 && worst.1 < 1e-6 && worst.2 < 1e-9);
+    // The distance flown is the sum of the chords between epochs (the corners cut).
+    let flown = guidance.distance_flown();
+    println!("square: flown {flown:.6} m, chords {chords:.6} m, legs {total:.6} m");
+    assert!((flown - chords).abs() < 1e-6);
+    assert!(flown < total && total - flown < 4.0 * step);
+}
+
+#[test]
+fn distance_flown_along_geodesics_in_steps() {
+    // Cut into steps, a geodesic's length comes back (at high latitude too, where a chart
+    // metric would be off by (step/R)² tan²(lat)/24), and a standstill adds nothing. Each
+    // step carries the rounding of the positions (about 1e-9 m): a random walk.
+    for &(lat, lon, az, length, step) in &[
+        (deg(80.0), deg(179.0), deg(60.0), 400_000.0, 1000.0),
+        (deg(-30.0), 0.5, deg(200.0), 50_000.0, 5.0),
+        (0.0, 0.0, FRAC_PI_2, 100_000.0, 250.0),
+    ] {
+        let start = at(lat, lon, Vector3::zeros(), 0.0);
+        let mut guidance = Guidance::without_route(&start).unwrap();
+        let steps = (length / step) as usize;
+        for k in 1..=steps {
+            let p = geodesic_direct(&WGS84, lat, lon, az, k as f64 * step);
+            guidance
+                .update(&at(p.lat, p.lon, Vector3::zeros(), 0.0))
+                .unwrap();
+            guidance
+                .update(&at(p.lat, p.lon, Vector3::zeros(), 0.0))
+                .unwrap();
+        }
+        let e = guidance.distance_flown() - steps as f64 * step;
+        println!("distance flown over {steps} steps of {step} m: {e:.1e} m");
+        assert!(e.abs() < 1e-6, "{e}");
+    }
+}
+
+#[test]
+fn abeam_switching_and_time_to_go() {
+    // Collinear waypoints along the equator, flown 500 m north of it: with the abeam rule the
+    // waypoint passes as soon as the along-track distance reaches the leg, however far off
+    // track; flying parallel, the time to go grows as the waypoint comes abeam.
+    let lat = -deg(500.0 / 110_574.3); // 500 m south: right of the eastward track
+    let v_n = Vector3::new(0.0, 250.0, 0.0);
+    let start = at(0.0, 0.0, v_n, deg(90.0));
+    let route = Route::new(vec![
+        Waypoint::new(0.0, deg(0.1)),
+        Waypoint::new(0.0, deg(0.2)),
+    ])
+    .unwrap();
+    let mut guidance = Guidance::new(&start, route, 0.0).unwrap();
+    let leg = WGS84.a * deg(0.1);
+    for (x, waypoint) in [
+        (0.5 * leg, Some(0)),
+        (leg - 1e-3, Some(0)),
+        (leg + 1e-3, Some(1)),
+        (2.0 * leg - 1.0, Some(1)),
+        (2.0 * leg + 1.0, None),
+    ] {
+        let here = at(lat, x / WGS84.a, v_n, deg(90.0));
+        let g = guidance.update(&here).unwrap();
+        assert_eq!(g.waypoint, waypoint, "at {x} m");
+        if let Some(w) = waypoint {
+            let along = x - leg * w as f64;
+            assert!(
+                (g.along_track - along).abs() < 1e-6,
+                "{} vs {along}",
+                g.along_track
+            );
+            assert!((g.cross_track - 500.0).abs() < 0.1, "{}", g.cross_track);
+            // Closing speed 250 cos(bearing - 90 deg): time to go = distance / closing.
+            let closing = 250.0 * (g.bearing - deg(90.0)).cos();
+            assert!((g.time_to_go - g.distance_to_go / closing).abs() < 1e-9 * g.time_to_go);
+            assert!(g.time_to_go > (leg * (w + 1) as f64 - x) / 250.0);
+        }
+    }
+    // Flying away from the waypoint, or standing still: not approaching.
+    let mut guidance = Guidance::new(
+        &start,
+        Route::new(vec![Waypoint::new(0.0, deg(0.1))]).unwrap(),
+        0.0,
+    )
+    .unwrap();
+    let g = guidance.update(&at(lat, 0.0, -v_n, deg(270.0))).unwrap();
+    assert_eq!(g.time_to_go, f64::INFINITY);
+    let g = guidance
+        .update(&at(lat, 0.0, Vector3::zeros(), 0.0))
+        .unwrap();
+    assert_eq!(g.time_to_go, f64::INFINITY);
+    // A start on the first waypoint passes it at once (a leg without direction).
+    let route = Route::new(vec![Waypoint::new(0.0, 0.0), Waypoint::new(0.0, deg(0.1))]).unwrap();
+    let mut guidance = Guidance::new(&start, route, 0.0).unwrap();
+    assert_eq!(guidance.update(&start).unwrap().waypoint, Some(1));
+}
+
+#[test]
+fn bad_routes_and_states_are_errors_that_name_the_argument() {
+    let start = at(0.5, 0.1, Vector3::zeros(), 0.0);
+    let e = Route::new(vec![]).unwrap_err();
+    assert!(matches!(
+        e,
+        Error::Invalid {
+            arg: "waypoints",
+            ..
+        }
+    ));
+    let good = Waypoint::new(0.5, 0.2);
+    let cases = [
+        (Waypoint::new(f64::NAN, 0.2), "waypoint_lat"),
+        (Waypoint::new(deg(90.5), 0.2), "waypoint_lat"),
+        (Waypoint::new(deg(-91.0), 0.2), "waypoint_lat"),
+        (Waypoint::new(0.5, f64::INFINITY), "waypoint_lon"),
+        (Waypoint::new(0.5, 0.3).with_height(f64::NAN), "waypoint_h"),
+    ];
+    for (bad, arg) in cases {
+        let e = Route::new(vec![good.clone(), good.clone(), bad.clone()]).unwrap_err();
+        assert_eq!((e.arg(), e.index()), (arg, Some(2)), "{e}");
+        println!("{e}");
+    }
+    // Out of range is OutOfRange, not a silent clamp.
+    let e = Route::new(vec![Waypoint::new(deg(95.0), 0.0)]).unwrap_err();
+    assert!(matches!(
+        e,
+        Error::OutOfRange {
+            arg: "waypoint_lat",
+            ..
+        }
+    ));
+    // Nearly antipodal consecutive waypoints, and a start antipodal to the first.
+    let e = Route::new(vec![Waypoint::new(0.0, 0.0), Waypoint::new(0.0, PI)]).unwrap_err();
+    assert_eq!((e.arg(), e.index()), ("waypoint_lat", Some(1)));
+    let route = Route::new(vec![Waypoint::new(-0.5, 0.1 + PI)]).unwrap();
+    let e = Guidance::new(&start, route, 0.0).unwrap_err();
+    assert_eq!((e.arg(), e.index()), ("waypoint_lat", Some(0)));
+    let route = || Route::new(vec![good.clone()]).unwrap();
+    for radius in [-1.0, f64::NAN, f64::INFINITY] {
+        let e = Guidance::new(&start, route(), radius).unwrap_err();
+        assert_eq!(e.arg(), "capture_radius");
+    }
+    // A bad state is refused and changes nothing.
+    let mut guidance = Guidance::new(&start, route(), 10.0).unwrap();
+    let moved = at(0.5001, 0.1, Vector3::new(10.0, 0.0, 0.0), 0.0);
+    let first = guidance.update(&moved).unwrap();
+    let mut bad = moved;
+    bad.lat = f64::NAN;
+    assert_eq!(guidance.update(&bad).unwrap_err().arg(), "lat");
+    bad = moved;
+    bad.q_nb = Quaternion::new(2.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        guidance.update(&bad),
+        Err(Error::NotUnitQuaternion { arg: "q_nb", .. })
+    ));
+    bad = moved;
+    bad.v_n.z = f64::NAN;
+    assert_eq!(guidance.update(&bad).unwrap_err().arg(), "v_n");
+    // The same position again: nothing more flown, the same waypoint.
+    let again = guidance.update(&moved).unwrap();
+    assert_eq!(again.distance_flown, first.distance_flown);
+    assert_eq!(again.waypoint, first.waypoint);
+    assert!((again.cross_track - first.cross_track).abs() < 1e-9);
+    // Without a route only the distance flown is defined.
+    let mut alone = Guidance::without_route(&start).unwrap();
+    let g = alone.update(&moved).unwrap();
+    assert!(g.waypoint.is_none() && g.distance_to_go.is_nan() && g.cross_track.is_nan());
+    assert!((g.distance_flown - WGS84.meridian_radius(0.50005) * 1e-4).abs() < 1e-6);
+}
+
+#[test]
+fn columns_and_rows_agree() {
+    assert_eq!(PARAMETER_COLUMNS.len(), PARAMETER_COUNT);
+    assert_eq!(PARAMETER_UNITS.len(), PARAMETER_COUNT);
+    let angular: Vec<_> = PARAMETER_COLUMNS
+        .iter()
+        .zip(PARAMETER_UNITS)
+        .filter(|(_, u)| **u == ParameterUnit::Radian)
+        .map(|(c, _)| *c)
+        .collect();
+    assert_eq!(
+        angular,
+        [
+            "track",
+            "drift_angle",
+            "flight_path_angle",
+            "bearing",
+            "desired_track"
+        ]
+    );
+    let start = at(0.5, 0.1, Vector3::new(3.0, 4.0, -1.0), 0.2);
+    let route = Route::new(vec![Waypoint::new(0.51, 0.1)]).unwrap();
+    let mut guidance = Guidance::new(&start, route, 0.0).unwrap();
+    let w = Vector3::new(0.1, 0.2, 0.3);
+    let f = Vector3::new(-0.4, 0.5, -9.6);
+    let p = guidance.parameters(&start, (w, f)).unwrap();
+    let row = p.row();
+    let get = |name: &str| row[PARAMETER_COLUMNS.iter().position(|c| *c == name).unwrap()];
+    assert_eq!(get("ground_speed"), 5.0);
+    assert_eq!(get("waypoint"), 0.0);
+    assert_eq!(get("omega_y"), 0.2);
+    assert_eq!(get("f_z"), -9.6);
+    assert_eq!(get("distance_flown"), 0.0);
+    assert_eq!(get("cross_track"), p.cross_track);
+    assert_eq!(get("roll_rate"), p.roll_rate);
+    assert!(PARAMETER_UNITS.iter().filter(|u| u.is_angular()).count() == 11);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The navigator on a simulated flight
+// ---------------------------------------------------------------------------------------------
+
+/// The Euler-angle rates of the truth at `t` by central differences of its attitude.
+fn truth_euler_rates(trajectory: &Trajectory, t: f64) -> Vector3<f64> {
+    let h = 1e-4;
+    let angles = |t: f64| {
+        let c_bn = schuler::rotation::dcm_from_quat(&trajectory.motion(t).q_nb).transpose();
+        euler_angles(&c_bn)
+    };
+    let (a, b) = (angles(t - h), angles(t + h));
+    Vector3::new(
+        angle_diff(b.0, a.0) / (2.0 * h),
+        (b.1 - a.1) / (2.0 * h),
+        angle_diff(b.2, a.2) / (2.0 * h),
+    )
+}
+
+#[derive(Debug, Default, Clone, Copy)]
+struct Worst {
+    means: f64,
+    ground_speed: f64,
+    track: f64,
+    drift: f64,
+    flight_path: f64,
+    body_rate: f64,
+    specific_force: f64,
+    euler_rates: f64,
+    euler_rates_exact: f64,
+    distance_to_go: f64,
+    cross_track: f64,
+    bearing: f64,
+}
+
+/// When the simulated flight passes its waypoints \[s\] (between the 50 Hz update epochs).
+const WAYPOINT_TIMES: [f64; 3] = [40.01, 75.01, 110.01];
+
+#[test]
+fn parameters_of_a_navigated_turn_and_climb_match_the_truth() {
+    // 30 deg N, 114 deg E, 1000 m, 100 m/s north, crabbed 5 deg left (drift +5 deg); hold,
+    // a 90 deg right turn at 3 deg/s, a climb to 5 deg, hold, level out, hold.
+    let initial = InitialState {
+        lat: deg(30.0),
+        lon: deg(114.0),
+        h: 1000.0,
+        v_n: Vector3::new(100.0, 0.0, 0.0),
+        heading: deg(-5.0),
+        pitch: 0.0,
+        roll: 0.0,
+    };
+    let segments = [
+        Segment::Hold { duration: 20.0 },
+        Segment::Turn {
+            duration: 32.0,
+            rate: deg(3.0),
+        },
+        Segment::Hold { duration: 10.0 },
+        Segment::Climb {
+            duration: 15.0,
+            flight_path_angle: deg(5.0),
+        },
+        Segment::Hold { duration: 20.0 },
+        Segment::Straight { duration: 15.0 },
+        Segment::Hold { duration: 8.0 },
+    ];
+    let trajectory = Trajectory::new(initial, &segments, &[]).unwrap();
+    let rate_hz = 100.0;
+    let samples: Vec<_> = trajectory.imu(rate_hz).unwrap().collect();
+    let truth0 = NavState::from(trajectory.initial_truth());
+    let mut nav = Navigator::new(truth0, NavConfig::default(), Compensation::none()).unwrap();
+
+    // Waypoints on the true path between update epochs: in the turn, in the climb and near
+    // the end (on an epoch the truth and the navigator could split the tie either way).
+    let truth_at = |t: f64| -> TruthState { samples[(t * rate_hz).round() as usize - 1].1 };
+    let route = || {
+        Route::new(
+            WAYPOINT_TIMES
+                .iter()
+                .map(|&t| {
+                    let s = truth_at(t);
+                    Waypoint::new(s.lat, s.lon).with_height(s.h)
+                })
+                .collect(),
+        )
+        .unwrap()
+    };
+    let mut on_nav = Guidance::new(&truth0, route(), 0.0).unwrap();
+    let mut on_truth = Guidance::new(&truth0, route(), 0.0).unwrap();
+    let mut worst = Worst::default();
+    let mut switches = vec![];
+    let mut last_waypoint = Some(0);
+    let mut ground_reference = 0.0;
+    let mut previous_truth = trajectory.initial_truth();
+    let mut plateau_heading_rate = 0.0_f64;
+    let mut elapsed = 0.0;
+    let mut epochs = 0;
+    let (mut sum_theta, mut sum_v) = (Vector3::zeros(), Vector3::zeros());
+    for (sample, truth) in &samples {
+        sum_theta += sample.delta_theta_b;
+        sum_v += sample.delta_v_b;
+        // The ground distance of the truth: |v_h| scaled to the ellipsoid, trapezoidal rule.
+        let ground = |s: &TruthState| {
+            let (r_m, r_n) = WGS84.radii(s.lat);
+            (s.v_n.x * r_m / (r_m + s.h)).hypot(s.v_n.y * r_n / (r_n + s.h))
+        };
+        ground_reference += 0.5 * (ground(&previous_truth) + ground(truth)) * sample.dt;
+        previous_truth = *truth;
+        let Some(state) = nav
+            .step(sample.dt, &sample.delta_theta_b, &sample.delta_v_b)
+            .unwrap()
+        else {
+            continue;
+        };
+        let means = nav.last_update_means();
+        let interval = 2.0 / rate_hz;
+        worst.means = worst
+            .means
+            .max((means.0 - sum_theta / interval).amax())
+            .max((means.1 - sum_v / interval).amax() / 10.0);
+        (sum_theta, sum_v) = (Vector3::zeros(), Vector3::zeros());
+        let clock = Instant::now();
+        let p = on_nav.parameters(&state, means).unwrap();
+        elapsed += clock.elapsed().as_secs_f64();
+        epochs += 1;
+        let truth_state = NavState::from(*truth);
+        let t = on_truth
+            .parameters(&truth_state, (sample.omega_ib_b, sample.f_b))
+            .unwrap();
+        // Motion: the navigator's against the truth's.
+        worst.ground_speed = worst
+            .ground_speed
+            .max((p.ground_speed - t.ground_speed).abs());
+        worst.track = worst.track.max(angle_diff(p.track, t.track).abs());
+        worst.drift = worst
+            .drift
+            .max(angle_diff(p.drift_angle, t.drift_angle).abs());
+        worst.flight_path = worst
+            .flight_path
+            .max((p.flight_path_angle - t.flight_path_angle).abs());
+        // Control: the means against the truth at the middle of the update interval; they
+        // differ by T²/24 times the second derivative (the roll-in's third derivative of the
+        // bank, 3.7 rad/s³, gives 6e-5 rad/s).
+        let mid = trajectory.motion(state.t - 0.5 * interval);
+        worst.body_rate = worst
+            .body_rate
+            .max((p.omega_ib_b - mid.omega_ib_b(truth.lat, truth.h)).amax());
+        worst.specific_force = worst
+            .specific_force
+            .max((p.f_b - mid.f_b(truth.lat, truth.h)).amax());
+        let rates = Vector3::new(p.heading_rate, p.pitch_rate, p.roll_rate);
+        let truth_rates_mid = truth_euler_rates(&trajectory, state.t - 0.5 * interval);
+        worst.euler_rates = worst.euler_rates.max((rates - truth_rates_mid).amax());
+        // With the exact instantaneous rate at t the chain is exact.
+        let exact = Vector3::new(t.heading_rate, t.pitch_rate, t.roll_rate);
+        worst.euler_rates_exact = worst
+            .euler_rates_exact
+            .max((exact - truth_euler_rates(&trajectory, state.t)).amax());
+        if (30.0..=40.0).contains(&state.t) {
+            plateau_heading_rate = plateau_heading_rate.max((p.heading_rate - deg(3.0)).abs());
+        }
+        // Guidance: the same on both, to the navigation error.
+        assert_eq!(p.waypoint, t.waypoint, "at {} s", state.t);
+        if p.waypoint.is_some() {
+            worst.distance_to_go = worst
+                .distance_to_go
+                .max((p.distance_to_go - t.distance_to_go).abs());
+            worst.cross_track = worst.cross_track.max((p.cross_track - t.cross_track).abs());
+            // The bearing's error times the distance: the lateral position error.
+            worst.bearing = worst
+                .bearing
+                .max(angle_diff(p.bearing, t.bearing).abs() * t.distance_to_go);
+        }
+        if p.waypoint != last_waypoint {
+            switches.push(state.t);
+            last_waypoint = p.waypoint;
+        }
+        // Straight and level north before the turn: track 0, drift +5 deg, no climb.
+        if state.t < 18.0 {
+            assert!(angle_diff(p.track, 0.0).abs() < 1e-7);
+            assert!((p.drift_angle - deg(5.0)).abs() < 1e-7);
+            assert!(p.flight_path_angle.abs() < 1e-7);
+        }
+    }
+    let flown = on_nav.distance_flown();
+    println!("navigated flight ({epochs} epochs): {worst:#?}");
+    println!(
+        "heading rate on the turn's plateau vs 3 deg/s: {plateau_heading_rate:.1e} rad/s; \
+         switches at {switches:?} s; distance flown {flown:.4} m vs truth {ground_reference:.4} m \
+         ({:.1e} m); {:.2} µs per epoch",
+        (flown - ground_reference).abs(),
+        elapsed / f64::from(epochs) * 1e6
+    );
+    assert!(worst.ground_speed < 1e-5 && worst.track < 1e-7 && worst.drift < 1e-7);
+    assert!(worst.flight_path < 1e-7);
+    assert!(worst.means < 1e-15, "{}", worst.means);
+    assert!(worst.body_rate < 1e-4 && worst.specific_force < 1e-4);
+    // The end-of-interval attitude meets the mid-interval rate: first order in T, 1.5e-4
+    // rad/s during the 0.46 rad/s roll-in (T = 0.02 s); exact with the instantaneous rate.
+    assert!(worst.euler_rates < 3e-4, "{}", worst.euler_rates);
+    assert!(
+        worst.euler_rates_exact < 1e-7,
+        "{}",
+        worst.euler_rates_exact
+    );
+    assert!(plateau_heading_rate < 1e-6);
+    assert!(worst.distance_to_go < 1e-3 && worst.cross_track < 1e-3 && worst.bearing < 1e-3);
+    assert_eq!(switches.len(), 3);
+    for (t, expected) in switches.iter().zip(WAYPOINT_TIMES) {
+        assert!(
+            (t - expected).abs() <= 0.011,
+            "switch at {t} s, waypoint at {expected} s"
+        );
+    }
+    assert!((flown - ground_reference).abs() < 2e-3);
+}
