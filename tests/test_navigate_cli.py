@@ -11,13 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import shared_data
 
 from schuler import navigation
 from schuler.files import read_navigation_csv
 from schuler.navconfig import load_initial
 from schuler.simulate import simulate, write_outputs
-
-from conftest import shared_data
 
 FLIGHT = Path(__file__).resolve().parents[1] / "examples" / "profiles" / "flight.toml"
 
@@ -193,8 +192,8 @@ def test_bad_samples_stop_with_the_line_and_leave_a_valid_csv(flight, tmp_path):
         text = nav_csv.read_text()
         assert text.endswith("\n")
         rows = [r.split(",") for r in text.splitlines()]
-        assert rows[0][:3] == ["t", "lat", "lon"] and all(len(r) == 10 for r in rows)
-        assert all(np.isfinite([float(x) for x in r]).all() for r in rows[1:])
+        assert rows[0][:3] == ["t", "lat", "lon"] and all(len(r) == len(rows[0]) for r in rows)
+        assert all(np.isfinite([float(x) for x in r[:10]]).all() for r in rows[1:])
 
 
 def test_gaps_warn_with_the_line(flight, tmp_path):
@@ -275,3 +274,52 @@ def test_counts_with_stored_scale_factors_from_the_config(tmp_path):
     # Quantisation with carried remainders: errors of one quantum per sample at most, not
     # accumulating (measured 8.2e-3 m, 2.1e-5 m/s, 1.9e-6 deg; exact run 6.0e-3 m).
     assert position < 0.03 and velocity < 2e-4 and attitude < 2e-5
+
+
+def test_route_from_the_config_gives_guidance_columns(flight, tmp_path):
+    import csv as csv_module
+
+    _, out = flight
+    config = tmp_path / "route.toml"
+    config.write_text(
+        '[navigation]\nconing = "previous"\nsamples = 1\n\n[guidance]\ncapture_radius = 200.0\n\n'
+        '[[waypoint]]\nname = "A"\nlat_deg = 34.40\nlon_deg = 109.0\n\n'
+        '[[waypoint]]\nname = "B"\nlat_deg = 34.45\nlon_deg = 109.3\n'
+    )
+    nav_csv = tmp_path / "nav.csv"
+    result = run(
+        "navigate", out / "imu.csv", "--init", out / "truth.csv", "-o", nav_csv, "--config", config
+    )
+    assert result.returncode == 0, result.stderr
+    with nav_csv.open() as f:
+        reader = csv_module.DictReader(f)
+        assert reader.fieldnames[10:] == navigation.parameter_columns()
+        rows = list(reader)
+    assert len(rows) == 48900  # one sample per update
+    # A is passed abeam on the way (the flight heads 30 deg, A lies north-east), B stays ahead.
+    assert sorted({r["waypoint"] for r in rows}) == ["0.0", "1.0"]
+    assert float(rows[-1]["distance_to_go"]) > 1000.0 and float(rows[0]["distance_flown"]) < 1.0
+    assert abs(float(rows[-1]["ground_speed"]) - 94.0) < 0.1
+    no_params = tmp_path / "plain.csv"
+    assert (
+        run(
+            "navigate",
+            out / "imu.csv",
+            "--init",
+            out / "truth.csv",
+            "-o",
+            no_params,
+            "--no-parameters",
+            "-q",
+        ).returncode
+        == 0
+    )
+    assert no_params.read_text().splitlines()[0] == "t,lat,lon,h,v_n,v_e,v_d,roll,pitch,heading"
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[waypoint]]\nlat_deg = 95.0\nlon_deg = 1.0\n")
+    result = run(
+        "navigate", out / "imu.csv", "--init", out / "truth.csv", "-o", nav_csv, "--config", bad
+    )
+    assert (
+        result.returncode == 2 and "[[waypoint]] 0" in result.stderr and "lat_deg" in result.stderr
+    )

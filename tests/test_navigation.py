@@ -225,3 +225,49 @@ def test_bad_configuration_names_the_field():
     with pytest.raises(errors.SchulerError) as info:
         navigation.navigate(t, sim.dtheta, sim.dv, sim.initial)
     assert info.value.arg == "t" and info.value.index == 20
+
+
+def test_navigation_parameters_against_pyproj_and_the_truth():
+    """Motion and guidance parameters of the navigated flight against the truth computed by
+    pyproj's geodesics (Karney's algorithm, an independent implementation) and numpy."""
+    from pyproj import Geod
+
+    geod = Geod(ellps="WGS84")
+    sim = simulate(FLIGHT, rate_hz=50.0)
+    sol = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial)
+    lat0, lon0 = sim.initial[1], sim.initial[2]
+    # A route: 20 km along the initial heading (30 deg), then a point off to the east.
+    lon1, lat1, _ = geod.fwd(np.degrees(lon0), np.degrees(lat0), 30.0, 20_000.0)
+    lon2, lat2, _ = geod.fwd(lon1, lat1, 100.0, 15_000.0)
+    route = [(np.radians(lat1), np.radians(lon1), "A"), (np.radians(lat2), np.radians(lon2), "B")]
+    p = navigation.parameters(sol, sim.initial, route=route)
+    rows = slice(1, None, 2)
+    v = sim.v_n[rows]
+    speed = np.hypot(v[:, 0], v[:, 1])
+    np.testing.assert_allclose(p["ground_speed"], speed, rtol=0, atol=1e-4)
+    moving = speed > 1.0
+    track = np.arctan2(v[:, 1], v[:, 0]) % (2 * np.pi)
+    dtrack = np.angle(np.exp(1j * (p["track"][moving] - track[moving])))
+    assert np.abs(dtrack).max() < 1e-5
+    assert np.all(np.isnan(p["track"][speed < 1e-6]))
+    lat_t, lon_t = np.degrees(sim.lat[rows]), np.degrees(sim.lon[rows])
+    active = p["waypoint"] == 0
+    assert active.sum() > 100
+    az, _, dist = geod.inv(
+        lon_t[active], lat_t[active], np.full(active.sum(), lon1), np.full(active.sum(), lat1)
+    )
+    np.testing.assert_allclose(p["distance_to_go"][active], dist, rtol=0, atol=0.05)
+    dbearing = np.angle(np.exp(1j * (p["bearing"][active] - np.radians(az))))
+    assert np.abs(dbearing[dist > 100.0]).max() < 1e-5
+    # Distance flown: the sum of the geodesic steps between the truth's epochs.
+    lat_all = np.concatenate([[np.degrees(lat0)], lat_t])
+    lon_all = np.concatenate([[np.degrees(lon0)], lon_t])
+    _, _, steps = geod.inv(lon_all[:-1], lat_all[:-1], lon_all[1:], lat_all[1:])
+    np.testing.assert_allclose(p["distance_flown"], np.cumsum(steps), rtol=0, atol=0.05)
+    # Control information: the update means, and heading rate in the 3 deg/s turn.
+    np.testing.assert_array_equal(p["omega_x"], sol.omega_ib_b[:, 0])
+    heading = sim.euler()[0][rows]
+    rate = np.angle(np.exp(1j * np.diff(heading))) / np.diff(sim.t[rows])
+    turning = np.abs(rate) > np.radians(2.9)
+    assert turning.sum() > 100
+    np.testing.assert_allclose(p["heading_rate"][1:][turning], rate[turning], rtol=0, atol=1e-4)

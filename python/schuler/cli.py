@@ -246,6 +246,9 @@ def _navigate(args: argparse.Namespace) -> int:
             axes=args.axes or run.axes,
             magnitude_check=not args.no_magnitude_check,
             rate_model=args.rate_model,
+            parameters=not args.no_parameters,
+            route=[(w.lat, w.lon, w.name or None) for w in run.route],
+            capture_radius=run.capture_radius,
             altitude=altitude,
             progress=lambda rows, done, total: bar.update(done),
         )
@@ -439,6 +442,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-magnitude-check",
         action="store_true",
         help="do not check that magnitudes fit increments or rates (free fall, no gravity)",
+    )
+    nav.add_argument(
+        "--no-parameters",
+        action="store_true",
+        help="only the contract's ten columns (by default the navigation and guidance "
+        "parameters follow: ground_speed, track_deg, ..., see docs/navigation.md)",
     )
     nav.add_argument("-q", "--quiet", action="store_true", help="no progress or summary")
     nav.set_defaults(func=_navigate)

@@ -43,6 +43,9 @@ override it)::
     gyro_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]   # dC of seed eq 19
     accel_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]  # (or *_misalignment, rad)
 
+    [guidance]
+    capture_radius = 500.0   # m: a waypoint is passed within this distance, or abeam
+
     [[waypoint]]         # a route for the guidance parameters
     name = "A"
     lat_deg = 34.30
@@ -96,6 +99,7 @@ class RunConfig:
     input_format: str = "auto"
     axes: str | None = None
     route: list[Waypoint] = field(default_factory=list)
+    capture_radius: float = 0.0
     initial: np.ndarray | None = None
 
 
@@ -267,7 +271,9 @@ def load_config(path: str | Path) -> RunConfig:
     path = Path(path)
     doc = _read_toml(path)
     _unknown(
-        str(path), doc, ["navigation", "vertical", "input", "calibration", "waypoint", "initial"]
+        str(path),
+        doc,
+        ["navigation", "vertical", "input", "calibration", "guidance", "waypoint", "initial"],
     )
     run = RunConfig()
     nav = doc.get("navigation", {})
@@ -304,6 +310,12 @@ def load_config(path: str | Path) -> RunConfig:
             Waypoint(
                 lat * DEG, _number(where, "lon_deg", wp["lon_deg"]) * DEG, str(wp.get("name", ""))
             )
+        )
+    guidance = doc.get("guidance", {})
+    _unknown(f"{path} [guidance]", guidance, ["capture_radius"])
+    if "capture_radius" in guidance:
+        run.capture_radius = _number(
+            f"{path} [guidance]", "capture_radius", guidance["capture_radius"]
         )
     if "initial" in doc:
         run.initial = initial_from_table(doc["initial"], str(path))

@@ -20,7 +20,7 @@ first (represents ``C_b^n``). Each update also reports the mean body rate ``omeg
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -291,13 +291,19 @@ def navigate_file(
     altitude: tuple[ArrayLike, ArrayLike] | None = None,
     progress: Callable[[int, int, int | None], None] | None = None,
     block_rows: int = 65536,
+    parameters: bool = True,
+    route: Sequence[tuple[float, float, str | None]] | None = None,
+    capture_radius: float = 0.0,
 ) -> dict[str, Any]:
     """Navigate an IMU file into a navigation CSV, block by block in Rust (memory flat in the
     file's length); ``initial`` None takes the file header's (PSINS). ``altitude = (t, h)`` feeds
     a damped vertical channel. Rates become increments by ``rate_model``: ``"sampled"`` (the rate
     at each time stamp; trapezoidal rule, exact for rates linear in time) or ``"mean"`` (the
     average over the interval ending at the stamp, as ``schuler simulate --rates`` writes;
-    exact). ``progress(rows, bytes_read, file_bytes)`` is called per block.
+    exact). With ``parameters`` the CSV carries the navigation and guidance parameters as more
+    columns (:func:`parameter_columns`; angles in degrees), against ``route`` (``(lat, lon,
+    name)`` waypoints in radians) when given. ``progress(rows, bytes_read, file_bytes)`` is
+    called per block.
     Returns a summary (rows read, samples used and skipped, updates written, warnings, final
     state). Rows written before an error stay in the CSV as whole lines."""
     cfg = config if config is not None else Config()
@@ -323,8 +329,49 @@ def navigate_file(
             alt,
             progress,
             block_rows,
+            parameters,
+            [(float(a), float(b), n) for a, b, n in route] if route else None,
+            capture_radius,
         )
     )
+
+
+PARAMETER_COLUMNS: list[str] = list(_core.parameter_columns()[0])
+"""Columns of :func:`parameters` (SI and radians): ``ground_speed`` [m/s], ``track``,
+``drift_angle`` (track - heading), ``flight_path_angle`` [rad], ``distance_flown`` [m],
+``waypoint`` (index of the active one, NaN when none), ``distance_to_go`` [m], ``bearing``,
+``desired_track`` [rad], ``cross_track`` (right of the leg positive), ``along_track`` [m],
+``time_to_go`` [s], ``omega_x..z`` [rad/s] and ``f_x..z`` [m/s^2] (means over each update, body
+FRD), ``heading_rate``, ``pitch_rate``, ``roll_rate`` [rad/s]."""
+
+
+def parameter_columns() -> list[str]:
+    """The extra columns of ``schuler navigate``'s CSV (angles ``_deg``, rates ``_dps``)."""
+    return list(_core.parameter_columns()[1])
+
+
+def parameters(
+    solution: Solution,
+    initial: ArrayLike,
+    route: Sequence[tuple[float, float, str | None]] | None = None,
+    capture_radius: float = 0.0,
+) -> dict[str, FloatArray]:
+    """Navigation and guidance parameters of every update of ``solution`` (seed: 导航参数,
+    制导和控制信息): motion (ground speed, track, drift and flight-path angles, distance flown),
+    guidance against ``route`` (``(lat, lon, name)`` waypoints [rad]; distance and time to go,
+    bearing, desired track, cross- and along-track) and control information (body rate, specific
+    force, Euler-angle rates). A waypoint is passed abeam or within ``capture_radius`` [m]. Keys:
+    :data:`PARAMETER_COLUMNS`."""
+    table = call(
+        _core.nav_parameters,
+        (len(solution),),
+        np.ascontiguousarray(solution.states()),
+        np.ascontiguousarray(np.column_stack([solution.omega_ib_b, solution.f_b])),
+        _initial(initial),
+        [(float(a), float(b), n) for a, b, n in route] if route else None,
+        capture_radius,
+    )
+    return {name: table[:, j] for j, name in enumerate(PARAMETER_COLUMNS)}
 
 
 def file_initial_state(imu: str | Path, format: str = "auto") -> FloatArray | None:

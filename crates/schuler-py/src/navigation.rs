@@ -338,6 +338,61 @@ pub fn navigate_ned<'py>(
     Ok((array(py, 11, states)?, array(py, 6, means)?))
 }
 
+/// Navigation and guidance parameters of a solution: `states (m, 11)`, `means (m, 6)` (from
+/// [`navigate_ned`]), the initial state (the start of the first leg and of the distance flown)
+/// and an optional route of `(lat, lon, name)` waypoints. Returns `(m, PARAMETER_COUNT)` in
+/// the core's units (radians), columns [`schuler::navigation::PARAMETER_COLUMNS`].
+#[pyfunction]
+#[pyo3(signature = (states, means, initial, route=None, capture_radius=0.0))]
+pub fn nav_parameters<'py>(
+    py: Python<'py>,
+    states: PyReadonlyArray2<'_, f64>,
+    means: PyReadonlyArray2<'_, f64>,
+    initial: [f64; 11],
+    route: Option<Vec<(f64, f64, Option<String>)>>,
+    capture_radius: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    use schuler::navigation::{Guidance, PARAMETER_COUNT};
+    let start = state_from_array(initial);
+    let mut guidance = match route {
+        None => Guidance::without_route(&start),
+        Some(points) => crate::pipeline::guidance(&start, points, capture_radius),
+    }
+    .map_err(|e| to_py(py, &e))?;
+    let states = rows::<11>(py, "states", &states)?;
+    let means = rows::<6>(py, "means", &means)?;
+    if states.len() != means.len() {
+        let e = Error::Shape {
+            arg: "means",
+            expected: format!("({}, 6) as states", states.len()),
+            found: format!("({}, 6)", means.len()),
+        };
+        return Err(to_py(py, &e));
+    }
+    let mut out = Vec::with_capacity(states.len() * PARAMETER_COUNT);
+    for (k, (s, m)) in states.iter().zip(means).enumerate() {
+        let state = state_from_array(*s);
+        let pair = (
+            Vector3::new(m[0], m[1], m[2]),
+            Vector3::new(m[3], m[4], m[5]),
+        );
+        let p = guidance
+            .parameters(&state, pair)
+            .map_err(|e| to_py(py, &e.at(k)))?;
+        out.extend_from_slice(&p.row());
+    }
+    array(py, PARAMETER_COUNT, out)
+}
+
+/// Column names of [`nav_parameters`] (core units) and of the navigation CSV's extra columns.
+#[pyfunction]
+pub fn parameter_columns() -> (Vec<&'static str>, Vec<String>) {
+    (
+        schuler::navigation::PARAMETER_COLUMNS.to_vec(),
+        crate::pipeline::parameter_columns(),
+    )
+}
+
 /// The streaming navigator: push samples one at a time or in blocks; the numbers equal the
 /// batch call's on the same rows, whatever the cut.
 #[pyclass(module = "schuler._core")]
@@ -429,6 +484,8 @@ impl NavigatorCore {
 /// Register the functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate_ned, m)?)?;
+    m.add_function(wrap_pyfunction!(nav_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(parameter_columns, m)?)?;
     m.add_class::<NavigatorCore>()?;
     Ok(())
 }

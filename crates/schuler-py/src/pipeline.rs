@@ -14,7 +14,10 @@ use numpy::PyReadonlyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use schuler::navigation::{NavState, Navigator};
+use schuler::navigation::{
+    Guidance, NavState, Navigator, ParameterUnit, Route, Waypoint, PARAMETER_COLUMNS,
+    PARAMETER_COUNT, PARAMETER_UNITS,
+};
 use schuler_io::{
     AxisConvention, ImuBlock, ImuFormat, ImuKind, ImuReader, MagnitudeCheck, NavRow, NavWriter,
     ReadOptions,
@@ -119,7 +122,7 @@ impl AltitudeSeries {
 /// vertical channel on an external altitude. `progress(rows, bytes, total_bytes)` is called
 /// after every block. Returns a summary dict.
 #[pyfunction]
-#[pyo3(signature = (imu_path, out_path, initial, config, calibration=None, read=None, altitude=None, progress=None, block_rows=DEFAULT_BLOCK_ROWS))]
+#[pyo3(signature = (imu_path, out_path, initial, config, calibration=None, read=None, altitude=None, progress=None, block_rows=DEFAULT_BLOCK_ROWS, parameters=true, route=None, capture_radius=0.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_file<'py>(
     py: Python<'py>,
@@ -132,6 +135,9 @@ pub fn navigate_file<'py>(
     altitude: Option<(PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
     progress: Option<Bound<'py, PyAny>>,
     block_rows: usize,
+    parameters: bool,
+    route: Option<Vec<(f64, f64, Option<String>)>>,
+    capture_radius: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
@@ -140,7 +146,10 @@ pub fn navigate_file<'py>(
     // eq 20); they override the file's comment (PSINS files keep their own header's).
     let stored = compensation.calibration();
     options.gyro_quantum = stored.gyro_quantum.map(Into::into).or(options.gyro_quantum);
-    options.accel_quantum = stored.accel_quantum.map(Into::into).or(options.accel_quantum);
+    options.accel_quantum = stored
+        .accel_quantum
+        .map(Into::into)
+        .or(options.accel_quantum);
     let mut reader = ImuReader::open(&imu_path, &options).map_err(|e| io_error(py, &e))?;
     let initial = match (initial, reader.initial()) {
         (Some(s), _) => state_from_array(s),
@@ -171,7 +180,21 @@ pub fn navigate_file<'py>(
         None => None,
     };
     let kind = reader.kind();
-    let mut writer = NavWriter::create(&out_path, &[]).map_err(|e| io_error(py, &e))?;
+    let mut guidance = match (parameters, route) {
+        (false, _) => None,
+        (true, None) => Some(Guidance::without_route(&initial).map_err(|e| to_py(py, &e))?),
+        (true, Some(points)) => {
+            Some(guidance(&initial, points, capture_radius).map_err(|e| to_py(py, &e))?)
+        }
+    };
+    let columns = parameter_columns();
+    let extra: Vec<&str> = if guidance.is_some() {
+        columns.iter().map(String::as_str).collect()
+    } else {
+        Vec::new()
+    };
+    let mut writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
+    let mut row = [0.0; PARAMETER_COUNT];
     let mut block = ImuBlock::default();
     let mut rates = RateIntegrator {
         t_previous: f64::NEG_INFINITY,
@@ -211,9 +234,21 @@ pub fn navigate_file<'py>(
                 };
                 used += 1;
                 match result {
-                    Ok(Some(state)) => writer
-                        .write_row(&nav_row(&state), &[])
-                        .map_err(StepError::Io)?,
+                    Ok(Some(state)) => {
+                        let values: &[f64] = match guidance.as_mut() {
+                            Some(g) => {
+                                let p = g
+                                    .parameters(&state, navigator.last_update_means())
+                                    .map_err(|e| StepError::Nav(e, block.rows[k]))?;
+                                row = csv_units(p.row());
+                                &row
+                            }
+                            None => &[],
+                        };
+                        writer
+                            .write_row(&nav_row(&state), values)
+                            .map_err(StepError::Io)?;
+                    }
                     Ok(None) => {}
                     Err(e) => return Err(StepError::Nav(e, block.rows[k])),
                 }
@@ -275,6 +310,46 @@ pub fn navigate_file<'py>(
         crate::navigation::state_to_array(&navigator.state()).to_vec(),
     )?;
     Ok(summary)
+}
+
+/// The names of the parameter columns in the navigation CSV: angles in degrees (`_deg`) and
+/// angular rates in degrees per second (`_dps`), as the contract's angle columns.
+pub fn parameter_columns() -> Vec<String> {
+    PARAMETER_COLUMNS
+        .iter()
+        .zip(PARAMETER_UNITS)
+        .map(|(name, unit)| match unit {
+            ParameterUnit::Radian => format!("{name}_deg"),
+            ParameterUnit::RadianPerSecond => format!("{name}_dps"),
+            _ => (*name).to_string(),
+        })
+        .collect()
+}
+
+/// A parameter row in the CSV's units ([`parameter_columns`]).
+pub fn csv_units(mut row: [f64; PARAMETER_COUNT]) -> [f64; PARAMETER_COUNT] {
+    for (value, unit) in row.iter_mut().zip(PARAMETER_UNITS) {
+        if unit.is_angular() {
+            *value = value.to_degrees();
+        }
+    }
+    row
+}
+
+/// A [`Guidance`] along `points` (`lat`, `lon` \[rad\], optional name) from `start`.
+pub fn guidance(
+    start: &NavState,
+    points: Vec<(f64, f64, Option<String>)>,
+    capture_radius: f64,
+) -> schuler::Result<Guidance> {
+    let waypoints = points
+        .into_iter()
+        .map(|(lat, lon, name)| match name {
+            Some(n) => Waypoint::new(lat, lon).with_name(n),
+            None => Waypoint::new(lat, lon),
+        })
+        .collect();
+    Guidance::new(start, Route::new(waypoints)?, capture_radius)
 }
 
 enum StepError {
