@@ -18,69 +18,17 @@
 //!
 //! Run with `--nocapture` to see the measured errors.
 
-use std::path::PathBuf;
+mod common;
 
 use nalgebra::{Quaternion, Vector3};
 use schuler::earth::{omega_en_n, omega_ie_n, Gravity, WGS84};
 use schuler::rotation::{
-    attitude_matrix, quat_conjugate, quat_from_dcm, quat_from_rotvec, quat_multiply, rotate_vector,
-    rotvec_from_quat,
+    quat_conjugate, quat_from_rotvec, quat_multiply, rotate_vector, rotvec_from_quat,
 };
 use schuler::sim::from_truth::TruthFit;
 use schuler::sim::ExactSample;
 
-/// A navigation CSV of Groves' format (no header; t, lat, lon [deg], h, v_N, v_E, v_D, roll,
-/// pitch, yaw [deg]) as SI samples, or `None` (with a message) when the data are absent.
-struct Profile {
-    t: Vec<f64>,
-    lat: Vec<f64>,
-    lon: Vec<f64>,
-    h: Vec<f64>,
-    v_n: Vec<Vector3<f64>>,
-    q_nb: Vec<Quaternion<f64>>,
-}
-
-fn shared_data(name: &str) -> Option<PathBuf> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/groves-profiles")
-        .join(name);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!(
-            "SKIPPED: {} is absent (../shared/data is only present beside the project checkout)",
-            path.display()
-        );
-        None
-    }
-}
-
-fn load(name: &str) -> Option<Profile> {
-    let text = std::fs::read_to_string(shared_data(name)?).expect("readable profile");
-    let mut p = Profile {
-        t: vec![],
-        lat: vec![],
-        lon: vec![],
-        h: vec![],
-        v_n: vec![],
-        q_nb: vec![],
-    };
-    for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let x: Vec<f64> = line
-            .split(',')
-            .map(|s| s.trim().parse().expect("numeric field"))
-            .collect();
-        assert_eq!(x.len(), 10, "10 columns");
-        p.t.push(x[0]);
-        p.lat.push(x[1].to_radians());
-        p.lon.push(x[2].to_radians());
-        p.h.push(x[3]);
-        p.v_n.push(Vector3::new(x[4], x[5], x[6]));
-        let c_bn = attitude_matrix(x[9].to_radians(), x[8].to_radians(), x[7].to_radians());
-        p.q_nb.push(quat_from_dcm(&c_bn.transpose()));
-    }
-    Some(p)
-}
+use common::{departure, Profile};
 
 /// The reference integrator's state.
 #[derive(Clone, Copy)]
@@ -185,7 +133,7 @@ fn navigate(p: &Profile, fit: &TruthFit, rate_hz: f64) -> (f64, f64, f64) {
 
 #[test]
 fn groves_profile_1_round_trip_at_100_hz() {
-    let Some(p) = load("Profile_1.csv") else {
+    let Some(p) = Profile::load("Profile_1.csv") else {
         return;
     };
     let fit = TruthFit::new(&p.t, &p.lat, &p.lon, &p.h, &p.v_n, &p.q_nb).expect("fit");
@@ -210,7 +158,7 @@ fn groves_profile_1_limit_is_the_integrator() {
     // The same interpolant sampled faster: the reference integrator's errors shrink towards
     // zero, so the interpolant's increments reproduce the profile and what remains at 100 Hz
     // is the integrator's (measured: 1.8e-6 m, 7.6e-8 m/s, 7.2e-10 deg at 1000 Hz).
-    let Some(p) = load("Profile_1.csv") else {
+    let Some(p) = Profile::load("Profile_1.csv") else {
         return;
     };
     let fit = TruthFit::new(&p.t, &p.lat, &p.lon, &p.h, &p.v_n, &p.q_nb).expect("fit");
@@ -224,26 +172,13 @@ fn groves_profile_1_limit_is_the_integrator() {
     assert!(fine.0 < coarse.0 / 30.0 && fine.1 < coarse.1 / 30.0 && fine.2 < coarse.2 / 300.0);
 }
 
-/// Largest distance [m] between the fitted and the printed positions at the samples.
-fn departure(p: &Profile, fit: &TruthFit) -> f64 {
-    let mut worst = 0.0_f64;
-    for i in 0..p.t.len() {
-        let s = fit.state(p.t[i]).expect("in range");
-        let (r_m, r_n) = WGS84.radii(p.lat[i]);
-        let north = (s.lat - p.lat[i]) * r_m;
-        let east = (s.lon - p.lon[i]) * r_n * p.lat[i].cos();
-        worst = worst.max(Vector3::new(north, east, s.h - p.h[i]).norm());
-    }
-    worst
-}
-
 #[test]
 fn groves_profile_2_quantised_positions_prefer_the_velocity_fit() {
     // Profile_2 prints latitude to 1e-8 deg (1.1 mm): through the printed positions the
     // interpolant wiggles between samples and the 100 Hz integrator suffers; integrated from
     // the velocities it stays within the print precision of the positions and navigates better
     // (measured: 7.6e-2 m, 1.1e-3 m/s against 2.5e-2 m, 2.3e-4 m/s; departure 1.1e-3 m).
-    let Some(p) = load("Profile_2.csv") else {
+    let Some(p) = Profile::load("Profile_2.csv") else {
         return;
     };
     let through = TruthFit::new(&p.t, &p.lat, &p.lon, &p.h, &p.v_n, &p.q_nb).expect("fit");

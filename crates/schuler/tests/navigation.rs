@@ -6,8 +6,9 @@
 //! Run with `cargo test -p schuler --release --test navigation -- --nocapture` to see every
 //! measured error.
 
+mod common;
+
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Quaternion, Vector3};
 use schuler::attitude::Coning;
@@ -17,13 +18,13 @@ use schuler::navigation::{
     EarthTerms, ImuSeries, InputKind, NavConfig, NavState, Navigator, PositionUpdate, Vertical,
     MAX_LATITUDE,
 };
-use schuler::rotation::{
-    attitude_matrix, dcm_from_quat, quat_conjugate, quat_from_dcm, quat_multiply, rotvec_from_quat,
-};
+use schuler::rotation::{attitude_matrix, dcm_from_quat, quat_from_dcm};
 use schuler::sim::from_truth::TruthFit;
 use schuler::sim::trajectory::{position_rate, InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
 use schuler::Error;
+
+use common::{MaxErrors, Profile};
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
@@ -32,51 +33,6 @@ fn deg(x: f64) -> f64 {
 // ---------------------------------------------------------------------------------------------
 // Error bookkeeping
 // ---------------------------------------------------------------------------------------------
-
-/// Largest errors over a run: north, east, down \[m\], horizontal \[m\], velocity \[m/s\]
-/// (norm), attitude \[deg\] (angle of `q_nav ∘ q_true*`).
-#[derive(Debug, Clone, Copy, Default)]
-struct MaxErrors {
-    north: f64,
-    east: f64,
-    down: f64,
-    horizontal: f64,
-    velocity: f64,
-    attitude_deg: f64,
-    compared: usize,
-}
-
-impl MaxErrors {
-    fn add(&mut self, nav: &NavState, truth: &TruthState) {
-        let (r_m, r_n) = WGS84.radii(truth.lat);
-        let mut d_lon = nav.lon - truth.lon;
-        if d_lon > PI {
-            d_lon -= 2.0 * PI;
-        } else if d_lon < -PI {
-            d_lon += 2.0 * PI;
-        }
-        let north = (nav.lat - truth.lat) * (r_m + truth.h);
-        let east = d_lon * (r_n + truth.h) * truth.lat.cos();
-        let down = truth.h - nav.h;
-        self.north = self.north.max(north.abs());
-        self.east = self.east.max(east.abs());
-        self.down = self.down.max(down.abs());
-        self.horizontal = self.horizontal.max(north.hypot(east));
-        self.velocity = self.velocity.max((nav.v_n - truth.v_n).norm());
-        let dq = quat_multiply(&nav.q_nb, &quat_conjugate(&truth.q_nb));
-        self.attitude_deg = self
-            .attitude_deg
-            .max(rotvec_from_quat(&dq).norm().to_degrees());
-        self.compared += 1;
-    }
-
-    fn line(&self, label: &str) -> String {
-        format!(
-            "{label:58} N {:.2e} E {:.2e} D {:.2e} m | v {:.2e} m/s | att {:.2e} deg ({} updates)",
-            self.north, self.east, self.down, self.velocity, self.attitude_deg, self.compared
-        )
-    }
-}
 
 /// Navigate exact samples from the first truth, comparing at every completed update.
 fn fly(
@@ -350,48 +306,6 @@ fn navigation_sine_velocity_one_hour() {
 // (3) Groves Profile_1 through from-truth
 // ---------------------------------------------------------------------------------------------
 
-/// Groves' profile as SI columns (no header; t, lat, lon [deg], h, v_N, v_E, v_D, roll, pitch,
-/// yaw [deg]), or `None` with a message when `shared/data` is absent.
-#[allow(clippy::type_complexity)]
-fn groves(
-    name: &str,
-) -> Option<(
-    Vec<f64>,
-    Vec<f64>,
-    Vec<f64>,
-    Vec<f64>,
-    Vec<Vector3<f64>>,
-    Vec<Quaternion<f64>>,
-)> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/groves-profiles")
-        .join(name);
-    if !path.exists() {
-        eprintln!(
-            "SKIPPED: {} is absent (../shared/data is only present beside the project checkout)",
-            path.display()
-        );
-        return None;
-    }
-    let text = std::fs::read_to_string(path).expect("readable profile");
-    let (mut t, mut lat, mut lon, mut h, mut v, mut q) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
-    for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let x: Vec<f64> = line
-            .split(',')
-            .map(|s| s.trim().parse().expect("numeric field"))
-            .collect();
-        t.push(x[0]);
-        lat.push(deg(x[1]));
-        lon.push(deg(x[2]));
-        h.push(x[3]);
-        v.push(Vector3::new(x[4], x[5], x[6]));
-        let c_bn = attitude_matrix(deg(x[9]), deg(x[8]), deg(x[7]));
-        q.push(quat_from_dcm(&c_bn.transpose()));
-    }
-    Some((t, lat, lon, h, v, q))
-}
-
 /// Profile_1 is a car whose printed attitude jitters from sample to sample (pitch moves by
 /// about 1e-3 deg per 0.01 s): the interpolant through it has motion at the 50 Hz Nyquist
 /// frequency of the data. An update per sample (one sample plus the previous for coning and
@@ -400,7 +314,15 @@ fn groves(
 /// they recover at higher sample rates).
 #[test]
 fn navigation_groves_profile_1_from_truth() {
-    let Some((t, lat, lon, h, v, q)) = groves("Profile_1.csv") else {
+    let Some(Profile {
+        t,
+        lat,
+        lon,
+        h,
+        v_n: v,
+        q_nb: q,
+    }) = Profile::load("Profile_1.csv")
+    else {
         return;
     };
     let fits = [

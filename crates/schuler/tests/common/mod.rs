@@ -1,0 +1,219 @@
+//! Helpers shared by the integration tests: paths into `../shared/data` (skipped with a message
+//! when absent), Groves' truth profiles as SI columns, and the bookkeeping of the largest
+//! navigation errors against a truth.
+//!
+//! Each test crate (`tests/*.rs`) that declares `mod common;` compiles its own copy and uses
+//! only part of it, hence `dead_code` is allowed here.
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+use std::io::Read;
+use std::path::PathBuf;
+
+use nalgebra::{Quaternion, Vector3};
+use schuler::earth::WGS84;
+use schuler::navigation::NavState;
+use schuler::rotation::{
+    attitude_matrix, quat_conjugate, quat_from_dcm, quat_multiply, rotvec_from_quat,
+};
+use schuler::sim::from_truth::TruthFit;
+use schuler::sim::TruthState;
+
+/// The file `relative` under `../shared/data` (beside the project checkout), or `None` with a
+/// `SKIPPED` message on stderr when it is absent.
+pub fn shared_data(relative: &str) -> Option<PathBuf> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(relative);
+    if path.exists() {
+        Some(path)
+    } else {
+        eprintln!(
+            "SKIPPED: {} is absent (../shared/data is only present beside the project checkout)",
+            path.display()
+        );
+        None
+    }
+}
+
+/// One of Groves' truth profiles (`shared/data/groves-profiles/SOURCE.md`: no header; t, lat,
+/// lon \[deg\], h, v_N, v_E, v_D, roll, pitch, yaw \[deg\] of body FRD in NED, z-y-x) as SI
+/// columns.
+#[derive(Debug, Clone)]
+pub struct Profile {
+    /// Time \[s\].
+    pub t: Vec<f64>,
+    /// Geodetic latitude \[rad\].
+    pub lat: Vec<f64>,
+    /// Longitude \[rad\].
+    pub lon: Vec<f64>,
+    /// Height above the ellipsoid \[m\].
+    pub h: Vec<f64>,
+    /// Velocity relative to the Earth, NED \[m/s\].
+    pub v_n: Vec<Vector3<f64>>,
+    /// Attitude `q_nb` (represents `C_b^n`; `C_n^b` by seed eq 6 from the printed angles).
+    pub q_nb: Vec<Quaternion<f64>>,
+}
+
+impl Profile {
+    /// Read `groves-profiles/<name>` (gzip when the name ends in `.gz`), or `None` with a
+    /// message when `shared/data` is absent.
+    pub fn load(name: &str) -> Option<Profile> {
+        let path = shared_data(&format!("groves-profiles/{name}"))?;
+        let mut text = String::new();
+        let file = std::fs::File::open(&path).expect("readable profile");
+        if name.ends_with(".gz") {
+            flate2::read::GzDecoder::new(file)
+                .read_to_string(&mut text)
+                .expect("gzip profile");
+        } else {
+            std::io::BufReader::new(file)
+                .read_to_string(&mut text)
+                .expect("readable profile");
+        }
+        let mut p = Profile {
+            t: vec![],
+            lat: vec![],
+            lon: vec![],
+            h: vec![],
+            v_n: vec![],
+            q_nb: vec![],
+        };
+        for line in text.lines().filter(|l| !l.trim().is_empty()) {
+            let x: Vec<f64> = line
+                .split(',')
+                .map(|s| s.trim().parse().expect("numeric field"))
+                .collect();
+            assert_eq!(x.len(), 10, "10 columns in {name}");
+            p.t.push(x[0]);
+            p.lat.push(x[1].to_radians());
+            p.lon.push(x[2].to_radians());
+            p.h.push(x[3]);
+            p.v_n.push(Vector3::new(x[4], x[5], x[6]));
+            let c_bn = attitude_matrix(x[9].to_radians(), x[8].to_radians(), x[7].to_radians());
+            p.q_nb.push(quat_from_dcm(&c_bn.transpose()));
+        }
+        Some(p)
+    }
+
+    /// The profile without its first `rows` rows.
+    pub fn skip(&self, rows: usize) -> Profile {
+        Profile {
+            t: self.t[rows..].to_vec(),
+            lat: self.lat[rows..].to_vec(),
+            lon: self.lon[rows..].to_vec(),
+            h: self.h[rows..].to_vec(),
+            v_n: self.v_n[rows..].to_vec(),
+            q_nb: self.q_nb[rows..].to_vec(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Row `i` as a truth state.
+    pub fn truth(&self, i: usize) -> TruthState {
+        TruthState {
+            t: self.t[i],
+            lat: self.lat[i],
+            lon: self.lon[i],
+            h: self.h[i],
+            v_n: self.v_n[i],
+            q_nb: self.q_nb[i],
+        }
+    }
+}
+
+/// `angle` wrapped into `(-pi, pi]`.
+fn wrap_pi(angle: f64) -> f64 {
+    let wrapped = angle.rem_euclid(2.0 * PI);
+    if wrapped > PI {
+        wrapped - 2.0 * PI
+    } else {
+        wrapped
+    }
+}
+
+/// Largest distance \[m\] between the fitted and the printed positions at the samples.
+pub fn departure(p: &Profile, fit: &TruthFit) -> f64 {
+    let mut worst = 0.0_f64;
+    for i in 0..p.len() {
+        let s = fit.state(p.t[i]).expect("in range");
+        let (r_m, r_n) = WGS84.radii(p.lat[i]);
+        let north = (s.lat - p.lat[i]) * r_m;
+        let east = (s.lon - p.lon[i]) * r_n * p.lat[i].cos();
+        worst = worst.max(Vector3::new(north, east, s.h - p.h[i]).norm());
+    }
+    worst
+}
+
+/// Largest errors over a run: north, east, down \[m\], horizontal and 3-D position \[m\],
+/// velocity \[m/s\] (norm, and per NED component), attitude \[deg\] (angle of
+/// `q_nav ∘ q_true*`, and per Euler angle: roll, pitch, heading, wrapped to ±180 deg).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MaxErrors {
+    pub north: f64,
+    pub east: f64,
+    pub down: f64,
+    pub horizontal: f64,
+    pub position: f64,
+    pub velocity: f64,
+    pub v_ned: [f64; 3],
+    pub attitude_deg: f64,
+    pub euler_deg: [f64; 3],
+    pub compared: usize,
+}
+
+impl MaxErrors {
+    pub fn add(&mut self, nav: &NavState, truth: &TruthState) {
+        let (r_m, r_n) = WGS84.radii(truth.lat);
+        let d_lon = wrap_pi(nav.lon - truth.lon);
+        let north = (nav.lat - truth.lat) * (r_m + truth.h);
+        let east = d_lon * (r_n + truth.h) * truth.lat.cos();
+        let down = truth.h - nav.h;
+        self.north = self.north.max(north.abs());
+        self.east = self.east.max(east.abs());
+        self.down = self.down.max(down.abs());
+        self.horizontal = self.horizontal.max(north.hypot(east));
+        self.position = self.position.max(north.hypot(east).hypot(down));
+        let dv = nav.v_n - truth.v_n;
+        self.velocity = self.velocity.max(dv.norm());
+        for (worst, d) in self.v_ned.iter_mut().zip(dv.iter()) {
+            *worst = worst.max(d.abs());
+        }
+        let dq = quat_multiply(&nav.q_nb, &quat_conjugate(&truth.q_nb));
+        self.attitude_deg = self
+            .attitude_deg
+            .max(rotvec_from_quat(&dq).norm().to_degrees());
+        let (psi, theta, gamma) = nav.heading_pitch_roll();
+        let (psi_t, theta_t, gamma_t) = NavState::from(*truth).heading_pitch_roll();
+        for (worst, d) in
+            self.euler_deg
+                .iter_mut()
+                .zip([gamma - gamma_t, theta - theta_t, psi - psi_t])
+        {
+            *worst = worst.max(wrap_pi(d).abs().to_degrees());
+        }
+        self.compared += 1;
+    }
+
+    /// The largest NED position component \[m\], velocity component \[m/s\] and Euler-angle
+    /// error \[deg\]: the per-component maxima pyins' round trips are quoted in.
+    pub fn per_component(&self) -> (f64, f64, f64) {
+        let amax = |x: &[f64]| x.iter().fold(0.0_f64, |a, &b| a.max(b));
+        (
+            amax(&[self.north, self.east, self.down]),
+            amax(&self.v_ned),
+            amax(&self.euler_deg),
+        )
+    }
+
+    pub fn line(&self, label: &str) -> String {
+        format!(
+            "{label:58} N {:.2e} E {:.2e} D {:.2e} m | v {:.2e} m/s | att {:.2e} deg ({} updates)",
+            self.north, self.east, self.down, self.velocity, self.attitude_deg, self.compared
+        )
+    }
+}
