@@ -43,8 +43,17 @@ fmt: venv
 	cargo fmt --all
 	$(VENV)/bin/ruff format python tests
 
-bench: build
+# The peers of bench/compare.py (pyins, numba, pandas): for `make bench` only, never `make test`.
+$(VENV)/.bench-installed: requirements-bench.txt $(VENV)/.installed
+	$(PY) -m pip install --quiet -r requirements-bench.txt
+	touch $@
+
+# The core's and the readers' benches, then the side-by-side table of bench/README.md
+# (written to target/bench-results.md).
+bench: build $(VENV)/.bench-installed
 	cargo bench -p schuler
+	cargo bench -p schuler-io
+	$(PY) bench/compare.py
 
 docs:
 	RUSTDOCFLAGS="-D warnings" cargo doc -p schuler --no-deps

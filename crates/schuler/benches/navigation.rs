@@ -9,6 +9,16 @@
 //! Earth terms at the start, latitude and longitude), (b) the defaults (optimal two-sample,
 //! Earth terms at the middle, position matrix), and two more. Best of five passes. Run with
 //! `make bench`.
+//!
+//! **File mode** (`bench/compare.py`): with `SCHULER_BENCH_FILE=path` (a whitespace text file
+//! `t dtheta(3) dv(3)`, body FRD) the bench reads that file with `schuler_io::read_imu` and
+//! instead times `Navigator::step_at` over its samples, `SCHULER_BENCH_REPS` passes (default 3)
+//! for each of (a) and (b), alternated, from research/performance.md's initial state (level,
+//! heading north, 30 deg N, 114 deg E, 20 m, at rest) one sample interval before the file's
+//! first time stamp; and (`c_reference_run`) `Navigator::run` with (a) into a newly allocated
+//! `Vec` of every state, the allocation timed too (the Rust side of what a batch call that
+//! returns every state must do). It prints one line per pass and one per configuration, of the
+//! form `schuler-bench config=c_reference pass=median samples=N seconds=S rate=R h_end=H`.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -62,7 +72,86 @@ fn best_of<F: FnMut() -> f64>(mut f: F) -> f64 {
     (0..5).map(|_| f()).fold(f64::INFINITY, f64::min)
 }
 
+/// Time `Navigator::step_at` over the samples of the text file at `path` (file mode).
+fn file_mode(path: &str) {
+    let records = schuler_io::read_imu(path, schuler_io::ImuFormat::Text, None)
+        .unwrap_or_else(|e| panic!("SCHULER_BENCH_FILE={path}: {e}"));
+    let reps: usize = std::env::var("SCHULER_BENCH_REPS")
+        .map(|r| {
+            r.parse()
+                .expect("SCHULER_BENCH_REPS must be a positive integer")
+        })
+        .unwrap_or(3)
+        .max(1);
+    let t = records.t;
+    let dtheta: Vec<Vector3<f64>> = records.gyro.iter().map(|g| Vector3::from(*g)).collect();
+    let dv: Vec<Vector3<f64>> = records.accel.iter().map(|a| Vector3::from(*a)).collect();
+    let n = t.len();
+    assert!(
+        n >= 2,
+        "SCHULER_BENCH_FILE={path}: needs at least 2 samples"
+    );
+    let initial = NavState {
+        t: t[0] - (t[1] - t[0]),
+        lat: 30_f64.to_radians(),
+        lon: 114_f64.to_radians(),
+        h: 20.0,
+        v_n: Vector3::zeros(),
+        q_nb: Quaternion::identity(),
+    };
+    let configs = [
+        ("c_reference", NavConfig::c_reference()),
+        ("default", NavConfig::default()),
+        ("c_reference_run", NavConfig::c_reference()),
+    ];
+    let mut seconds = vec![Vec::with_capacity(reps); configs.len()];
+    let mut h_end = [0.0; 3];
+    for pass in 0..reps {
+        for (i, (name, config)) in configs.iter().enumerate() {
+            let mut nav = Navigator::new(initial, *config, Compensation::none()).unwrap();
+            let start = Instant::now();
+            if *name == "c_reference_run" {
+                let mut out = vec![initial; nav.updates_after(n)];
+                let input = ImuSeries::new(&t, &dtheta, &dv);
+                black_box(nav.run(&input, &mut out).unwrap());
+                black_box(&out);
+            } else {
+                for k in 0..n {
+                    black_box(
+                        nav.step_at(black_box(t[k]), black_box(&dtheta[k]), black_box(&dv[k]))
+                            .unwrap(),
+                    );
+                }
+            }
+            let elapsed = start.elapsed().as_secs_f64();
+            h_end[i] = black_box(nav.state()).h;
+            seconds[i].push(elapsed);
+            println!(
+                "schuler-bench config={name} pass={pass} samples={n} seconds={elapsed:.6} \
+                 rate={:.0} h_end={:.6}",
+                n as f64 / elapsed,
+                h_end[i]
+            );
+        }
+    }
+    for (i, (name, _)) in configs.iter().enumerate() {
+        let mut s = seconds[i].clone();
+        s.sort_by(f64::total_cmp);
+        let median = s[s.len() / 2];
+        println!(
+            "schuler-bench config={name} pass=median samples={n} seconds={median:.6} \
+             rate={:.0} h_end={:.6}",
+            n as f64 / median,
+            h_end[i]
+        );
+    }
+}
+
 fn main() {
+    if let Ok(path) = std::env::var("SCHULER_BENCH_FILE") {
+        file_mode(&path);
+        return;
+    }
     let (lat, lon, h) = (30_f64.to_radians(), 114_f64.to_radians(), 20.0);
     let initial = NavState {
         t: 0.0,
