@@ -1,8 +1,9 @@
-//! Navigation, guidance and control parameters (`schuler::navigation::parameters`): the
-//! geodesics against published check values and closed forms, the motion and guidance
-//! quantities in closed-form cases, the switching along a route, the control information of
-//! the navigator at rest and in a turn, and a whole run of the navigator on a simulated
-//! turn-and-climb profile compared with the parameters of the truth.
+//! Navigation, guidance and control parameters (`schuler::navigation::parameters` and
+//! `schuler::navigation::guidance`): the motion and guidance quantities in closed-form cases,
+//! the switching along a route, the mean Euler-angle rates in closed-form cases and at gimbal
+//! lock, the control information of the navigator at rest, and a whole run of the navigator on
+//! a simulated turn-and-climb profile compared with the parameters of the truth. The geodesics
+//! they rest on are tested in `tests/geodesic.rs`.
 //!
 //! Run with `cargo test -p schuler --release --test navigation_parameters -- --nocapture` to
 //! see the measured errors.
@@ -11,33 +12,21 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::time::Instant;
 
 use nalgebra::{Quaternion, Vector3};
-use schuler::earth::{normal_gravity, omega_ie_n, Ellipsoid, WGS84};
-use schuler::navigation::{
-    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse, Compensation,
-    ControlParameters, Guidance, MotionParameters, NavConfig, NavState, Navigator, ParameterUnit,
-    Route, Waypoint, MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
+use schuler::earth::{
+    geodesic_direct, geodesic_inverse, normal_gravity, omega_ie_n, Ellipsoid, WGS84,
 };
-use schuler::rotation::{attitude_matrix, euler_angles, quat_from_dcm};
+use schuler::navigation::{
+    Compensation, ControlParameters, Guidance, MotionParameters, NavConfig, NavState, Navigator,
+    ParameterUnit, Route, Waypoint, MAX_EULER_RATE_PITCH, MIN_TRACK_SPEED, PARAMETER_COLUMNS,
+    PARAMETER_COUNT, PARAMETER_UNITS,
+};
+use schuler::rotation::{attitude_matrix, quat_from_dcm};
 use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
 use schuler::sim::TruthState;
 use schuler::Error;
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
-}
-
-/// Degrees, minutes, seconds to radians (the sign of the first non-zero part applies).
-fn dms(d: f64, m: f64, s: f64) -> f64 {
-    let sign = if d < 0.0 || (d == 0.0 && m < 0.0) {
-        -1.0
-    } else {
-        1.0
-    };
-    sign * deg(d.abs() + m.abs() / 60.0 + s / 3600.0)
-}
-
-fn arcsec(x: f64) -> f64 {
-    x.to_degrees() * 3600.0
 }
 
 /// Difference of two angles wrapped into `(-pi, pi]`.
@@ -61,9 +50,10 @@ fn state(lat: f64, lon: f64, h: f64, v_n: Vector3<f64>, heading: f64, pitch: f64
     }
 }
 
-/// Meridian arc from the equator to `lat` \[rad\] by Helmert's series in the third flattening
-/// `n = f/(2 - f)` to `n⁴` (F. R. Helmert, *Die mathematischen und physikalischen Theorieen
-/// der höheren Geodäsie*, vol. 1, 1880; truncation below 1e-7 m for the Earth):
+/// Meridian arc from the equator to `lat` \[rad\] (the oracle `tests/geodesic.rs` checks the
+/// geodesics against) by Helmert's series in the third flattening `n = f/(2 - f)` to `n⁴`
+/// (F. R. Helmert, *Die mathematischen und physikalischen Theorieen der höheren Geodäsie*,
+/// vol. 1, 1880; truncation below 1e-7 m for the Earth):
 /// `M = a/(1+n) [(1 + n²/4 + n⁴/64) φ - 3/2 (n - n³/8) sin 2φ + 15/16 (n² - n⁴/4) sin 4φ
 ///  - 35/48 n³ sin 6φ + 315/512 n⁴ sin 8φ]`.
 fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
@@ -74,255 +64,6 @@ fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
             + 15.0 / 16.0 * (n2 - n4 / 4.0) * (4.0 * lat).sin()
             - 35.0 / 48.0 * n3 * (6.0 * lat).sin()
             + 315.0 / 512.0 * n4 * (8.0 * lat).sin())
-}
-
-// ---------------------------------------------------------------------------------------------
-// Geodesics
-// ---------------------------------------------------------------------------------------------
-
-const BESSEL: Ellipsoid = Ellipsoid {
-    a: 6_377_397.155,
-    f: 1.0 / 299.152_812_8,
-    ..WGS84
-};
-const INTERNATIONAL: Ellipsoid = Ellipsoid {
-    a: 6_378_388.0,
-    f: 1.0 / 297.0,
-    ..WGS84
-};
-
-/// Vincenty 1975 (Survey Review 23(176), Table II, p. 92): lines (a) on Bessel's ellipsoid
-/// and (b)-(e) on the International: `lat1, lat2, L, s, alpha1, alpha2` (forward azimuth at
-/// point 2).
-fn vincenty_lines() -> [(Ellipsoid, [f64; 6]); 5] {
-    [
-        (
-            BESSEL,
-            [
-                dms(55.0, 45.0, 0.0),
-                dms(-33.0, 26.0, 0.0),
-                dms(108.0, 13.0, 0.0),
-                14_110_526.170,
-                dms(96.0, 36.0, 8.79960),
-                dms(137.0, 52.0, 22.01454),
-            ],
-        ),
-        (
-            INTERNATIONAL,
-            [
-                dms(37.0, 19.0, 54.95367),
-                dms(26.0, 7.0, 42.83946),
-                dms(41.0, 28.0, 35.50729),
-                4_085_966.703,
-                dms(95.0, 27.0, 59.63089),
-                dms(118.0, 5.0, 58.96161),
-            ],
-        ),
-        (
-            INTERNATIONAL,
-            [
-                dms(35.0, 16.0, 11.24862),
-                dms(67.0, 22.0, 14.77638),
-                dms(137.0, 47.0, 28.31435),
-                8_084_823.839,
-                dms(15.0, 44.0, 23.74850),
-                dms(144.0, 55.0, 39.92147),
-            ],
-        ),
-        (
-            INTERNATIONAL,
-            [
-                dms(1.0, 0.0, 0.0),
-                dms(0.0, -59.0, 53.83076),
-                dms(179.0, 17.0, 48.02997),
-                19_960_000.000,
-                dms(89.0, 0.0, 0.0),
-                dms(91.0, 0.0, 6.11733),
-            ],
-        ),
-        (
-            INTERNATIONAL,
-            [
-                dms(1.0, 0.0, 0.0),
-                dms(1.0, 1.0, 15.18952),
-                dms(179.0, 46.0, 17.84244),
-                19_780_006.558,
-                dms(4.0, 59.0, 59.99995),
-                dms(174.0, 59.0, 59.88481),
-            ],
-        ),
-    ]
-}
-
-#[test]
-fn geodesics_reproduce_vincentys_test_lines() {
-    let (mut ds, mut daz, mut dpos) = (0.0_f64, 0.0_f64, 0.0_f64);
-    for (k, (e, [lat1, lat2, l, s, az1, az2])) in vincenty_lines().into_iter().enumerate() {
-        let g = try_geodesic_inverse(&e, lat1, 0.0, lat2, l).unwrap();
-        let (e_s, e_1, e_2) = (
-            (g.distance - s).abs(),
-            arcsec(angle_diff(g.azimuth1, az1)).abs(),
-            arcsec(angle_diff(g.azimuth2, az2)).abs(),
-        );
-        println!(
-            "line ({}) inverse: s {e_s:.1e} m, az1 {e_1:.1e}\", az2 {e_2:.1e}\"",
-            k + 1
-        );
-        // The printed positions are rounded to 1e-5": near the antipode (line d) that moves
-        // the azimuths by 1e-3" (pyproj's exact inverse of the printed positions differs from
-        // the printed azimuths by as much).
-        let az_tolerance = if k == 3 { 2e-3 } else { 1e-4 };
-        assert!(
-            e_s < 1e-3 && e_1 < az_tolerance && e_2 < az_tolerance,
-            "line {k}"
-        );
-        let p = try_geodesic_direct(&e, lat1, 0.0, az1, s).unwrap();
-        let (e_lat, e_lon, e_az) = (
-            arcsec(p.lat - lat2).abs(),
-            arcsec(angle_diff(p.lon, l)).abs(),
-            arcsec(angle_diff(p.azimuth, az2)).abs(),
-        );
-        println!(
-            "line ({}) direct: lat {e_lat:.1e}\", L {e_lon:.1e}\", az2 {e_az:.1e}\"",
-            k + 1
-        );
-        assert!(e_lat < 1e-4 && e_lon < 1e-4 && e_az < 1e-4, "line {k}");
-        ds = ds.max(e_s);
-        daz = daz.max(e_az);
-        if k != 3 {
-            daz = daz.max(e_1).max(e_2);
-        }
-        dpos = dpos.max(e_lat).max(e_lon);
-    }
-    println!(
-        "Vincenty 1975 lines: distance {ds:.1e} m, azimuth {daz:.1e}\" (inverse of line d \
-         excepted), position {dpos:.1e}\""
-    );
-}
-
-#[test]
-fn geodesics_reproduce_karneys_examples() {
-    // Karney 2013 ("Algorithms for geodesics", J. Geodesy 87, 43-55), Table 2: the direct
-    // problem on WGS-84 from 40 deg N at azimuth 30 deg over 10,000 km.
-    let p = geodesic_direct(&WGS84, deg(40.0), 0.0, deg(30.0), 10_000_000.0);
-    let e = [
-        (p.lat.to_degrees() - 41.793_310_205_06).abs(),
-        (p.lon.to_degrees() - 137.844_900_043_77).abs(),
-        (p.azimuth.to_degrees() - 149.090_169_318_07).abs(),
-    ];
-    println!(
-        "Karney Table 2 (direct, 10,000 km): lat {:.1e}, lon {:.1e}, az2 {:.1e} deg",
-        e[0], e[1], e[2]
-    );
-    assert!(e.iter().all(|x| *x < 1e-9), "{e:?}");
-    let g = geodesic_inverse(&WGS84, deg(40.0), 0.0, p.lat, p.lon);
-    assert!((g.distance - 1e7).abs() < 1e-6 && (g.azimuth1 - deg(30.0)).abs() < 1e-12);
-    // Table 3: a short inverse line of 4.9 m (values printed to 1e-6 deg and 1e-6 m).
-    let g = geodesic_inverse(&WGS84, deg(-30.123_45), 0.0, deg(-30.123_44), deg(0.000_05));
-    let e = [
-        (g.distance - 4.944_208).abs(),
-        (g.azimuth1.to_degrees() - 77.043_533).abs(),
-        (g.azimuth2.to_degrees() - 77.043_508).abs(),
-    ];
-    println!(
-        "Karney Table 3 (inverse, 4.9 m): s {:.1e} m, az1 {:.1e}, az2 {:.1e} deg",
-        e[0], e[1], e[2]
-    );
-    assert!(e[0] < 1e-6 && e[1] < 1e-6 && e[2] < 1e-6, "{e:?}");
-}
-
-#[test]
-fn geodesics_along_meridians_and_the_equator() {
-    // The quarter meridian of WGS-84 is 10,001,965.729 m (e.g. Karney 2011, J. Geodesy 85,
-    // "Transverse Mercator with an accuracy of a few nanometers", §1).
-    let quarter = geodesic_inverse(&WGS84, 0.0, 0.3, FRAC_PI_2, 0.3).distance;
-    assert!((quarter - 10_001_965.729).abs() < 1e-3, "{quarter}");
-    assert!((meridian_arc(&WGS84, FRAC_PI_2) - 10_001_965.729).abs() < 1e-3);
-    let mut worst = 0.0_f64;
-    for (lat1, lat2) in [
-        (0.0, 1.0),
-        (-10.0, 25.0),
-        (30.0, 31.0),
-        (45.0, 45.001),
-        (60.0, 89.0),
-        (-89.5, -20.0),
-    ] {
-        let (lat1, lat2) = (deg(lat1), deg(lat2));
-        let g = geodesic_inverse(&WGS84, lat1, 1.0, lat2, 1.0);
-        let arc = meridian_arc(&WGS84, lat2) - meridian_arc(&WGS84, lat1);
-        worst = worst.max((g.distance - arc).abs());
-        assert!(g.azimuth1.abs() < 1e-15 && g.azimuth2.abs() < 1e-15);
-        let p = geodesic_direct(&WGS84, lat1, 1.0, 0.0, arc);
-        assert!((p.lat - lat2).abs() * WGS84.a < 1e-5 && (p.lon - 1.0).abs() < 1e-15);
-    }
-    // Vincenty's series stop at u⁸: 3e-6 m on the long arcs (7e-13 of the length), where
-    // Helmert's series agrees with pyproj's exact geodesic to 5e-8 m.
-    println!("meridian arcs vs Helmert's series: {worst:.1e} m");
-    assert!(worst < 1e-5);
-    let mut worst = 0.0_f64;
-    for dlon in [1e-6, 0.01, 1.0, 2.5, 3.1] {
-        let g = geodesic_inverse(&WGS84, 0.0, -0.2, 0.0, -0.2 + dlon);
-        worst = worst.max((g.distance - WGS84.a * dlon).abs());
-        assert!((g.azimuth1 - FRAC_PI_2).abs() < 1e-15 && (g.azimuth2 - FRAC_PI_2).abs() < 1e-15);
-        // Westward: azimuth 270 deg.
-        let w = geodesic_inverse(&WGS84, 0.0, 0.0, 0.0, -dlon);
-        assert!((w.azimuth1 - 1.5 * PI).abs() < 1e-15);
-    }
-    println!("equatorial arcs vs a dlon: {worst:.1e} m");
-    assert!(worst < 1e-7);
-}
-
-#[test]
-fn geodesics_round_trip_and_edge_cases() {
-    // Direct then inverse recovers distance and azimuths, backwards too, across the date line.
-    // The azimuths of short lines carry the rounding of the positions (1e-16 rad, 1e-9 m):
-    // their error times the distance, the lateral error, is what is bounded.
-    let mut worst = (0.0_f64, 0.0_f64);
-    for &(lat, lon, az) in &[
-        (0.5_f64, 3.1_f64, 0.3_f64),
-        (-1.2, -3.0, 4.0),
-        (1.5, 0.0, 2.0),
-        (0.0, 1.0, 0.0),
-    ] {
-        for s in [0.5, 2_000.0, 400_000.0, 5_000_000.0, -80_000.0] {
-            let p = geodesic_direct(&WGS84, lat, lon, az, s);
-            let g = geodesic_inverse(&WGS84, lat, lon, p.lat, p.lon);
-            let forward = if s > 0.0 { az } else { az + PI };
-            let backward = if s > 0.0 { 0.0 } else { PI };
-            worst.0 = worst.0.max((g.distance - s.abs()).abs());
-            worst.1 = worst.1.max(angle_diff(g.azimuth1, forward).abs() * s.abs());
-            worst.1 = worst
-                .1
-                .max(angle_diff(g.azimuth2, p.azimuth + backward).abs() * s.abs());
-        }
-    }
-    println!(
-        "direct/inverse round trips: distance {:.1e} m, azimuths (lateral) {:.1e} m",
-        worst.0, worst.1
-    );
-    assert!(worst.0 < 1e-7 && worst.1 < 1e-7);
-    // Coincident points: no length, no direction.
-    let g = geodesic_inverse(&WGS84, 0.3, 0.2, 0.3, 0.2);
-    assert!(g.distance == 0.0 && g.azimuth1.is_nan());
-    // Nearly antipodal points: Vincenty's iteration gives up, reported, never a panic
-    // (Karney 2013, Table 4's line, -30 deg to 29.9 deg over 179.8 deg of longitude).
-    let e = try_geodesic_inverse(&WGS84, deg(-30.0), 0.0, deg(29.9), deg(179.8)).unwrap_err();
-    assert_eq!(e.arg(), "lat2");
-    assert!(e.to_string().contains("antipodal"), "{e}");
-    assert!(geodesic_inverse(&WGS84, 0.0, 0.0, 0.0, PI)
-        .distance
-        .is_nan());
-    // Bad input names the argument.
-    let e = try_geodesic_inverse(&WGS84, 2.0, 0.0, 0.0, 0.0).unwrap_err();
-    assert!(matches!(e, Error::OutOfRange { arg: "lat1", .. }));
-    let e = try_geodesic_direct(&WGS84, 0.0, 0.0, 0.0, f64::NAN).unwrap_err();
-    assert!(matches!(
-        e,
-        Error::NonFinite {
-            arg: "distance",
-            ..
-        }
-    ));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -409,17 +150,20 @@ fn control_at_rest_is_earth_rate_and_minus_g() {
     let mut nav = Navigator::new(initial, NavConfig::default(), Compensation::none()).unwrap();
     let (w0, f0) = nav.last_update_means();
     assert!(w0.iter().chain(f0.iter()).all(|x| x.is_nan()));
-    let c0 = ControlParameters::new(&initial, &w0, &f0);
+    let c0 = ControlParameters::new(None, &initial, &w0, &f0);
     assert!(c0.heading_rate.is_nan() && c0.pitch_rate.is_nan() && c0.roll_rate.is_nan());
+    assert!(c0.omega_ib_b.x.is_nan() && c0.f_b.z.is_nan());
     let dt = 0.01;
     let omega = omega_ie_n(&WGS84, lat);
     let g = normal_gravity(lat, 0.0);
     let (dtheta, dv) = (omega * dt, Vector3::new(0.0, 0.0, -g * dt));
     let mut worst = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut previous = initial;
     for _ in 0..1000 {
         if let Some(s) = nav.step(dt, &dtheta, &dv).unwrap() {
             let (w, f) = nav.last_update_means();
-            let c = ControlParameters::new(&s, &w, &f);
+            let c = ControlParameters::new(Some(&previous), &s, &w, &f);
+            previous = s;
             worst.0 = worst.0.max((w - omega).amax());
             worst.1 = worst.1.max((f - Vector3::new(0.0, 0.0, -g)).amax());
             worst.2 = worst.2.max(
@@ -440,6 +184,134 @@ fn control_at_rest_is_earth_rate_and_minus_g() {
     assert!(nav.step(-1.0, &dtheta, &dv).is_err());
     assert!(nav.step(dt, &Vector3::repeat(f64::NAN), &dv).is_err());
     assert_eq!(nav.last_update_means(), before);
+}
+
+/// A state at time `t` \[s\] with the attitude of heading, pitch and roll \[rad\] (seed eq 6).
+fn attitude(t: f64, heading: f64, pitch: f64, roll: f64) -> NavState {
+    NavState {
+        t,
+        q_nb: quat_from_dcm(&attitude_matrix(heading, pitch, roll).transpose()),
+        ..state(0.6, 0.2, 500.0, Vector3::new(50.0, 20.0, -1.0), 0.0, 0.0)
+    }
+}
+
+fn rates(c: &ControlParameters) -> Vector3<f64> {
+    Vector3::new(c.heading_rate, c.pitch_rate, c.roll_rate)
+}
+
+#[test]
+fn euler_rates_are_the_means_of_the_angle_rates() {
+    let (w, f) = (Vector3::new(0.1, -0.2, 0.3), Vector3::new(1.0, 0.0, -9.8));
+    let control = |a: &NavState, b: &NavState| ControlParameters::new(Some(a), b, &w, &f);
+    // Angles that change linearly in time: the mean rates are the slopes, across north (359 ->
+    // 1 deg), across inverted flight (179 -> -176 deg) and backwards, whatever the interval.
+    let mut worst = 0.0_f64;
+    for &(dt, slopes_dps, start_deg) in &[
+        (0.5, [4.0, -6.0, 10.0], [359.0, 10.0, 179.0]),
+        (0.02, [-100.0, 50.0, -400.0], [0.5, -30.0, -179.0]),
+        (1e-3, [3.0, 0.0, 0.0], [359.999, 0.0, 0.0]),
+        (7.0, [20.0, 2.0, -1.0], [90.0, -5.0, 20.0]),
+    ] {
+        let [h, p, r] = start_deg.map(deg);
+        let [dh, dp, dr] = slopes_dps.map(deg);
+        // The interval as the difference of the times carries it (100.02 - 100 is not 0.02).
+        let (t0, t1) = (100.0, 100.0 + dt);
+        let dt = t1 - t0;
+        let a = attitude(t0, h, p, r);
+        let b = attitude(t1, h + dh * dt, p + dp * dt, r + dr * dt);
+        let c = control(&a, &b);
+        worst = worst.max((rates(&c) - Vector3::new(dh, dp, dr)).amax() * dt);
+        // The means of the update are carried as they are.
+        assert_eq!((c.omega_ib_b, c.f_b), (w, f));
+    }
+    // The angles are good to rounding (about 1e-16 rad): so are the rates times the interval.
+    println!("mean Euler rates of linear angles: {worst:.1e} rad over the interval");
+    assert!(worst < 1e-14, "{worst}");
+    // No previous state, or time that does not advance: no rates.
+    let a = attitude(10.0, 0.1, 0.2, 0.3);
+    let b = attitude(10.0, 0.2, 0.2, 0.3);
+    for c in [
+        ControlParameters::new(None, &b, &w, &f),
+        control(&a, &b),
+        control(&b, &NavState { t: 9.0, ..a }),
+        control(&a, &NavState { t: f64::NAN, ..b }),
+    ] {
+        assert!(rates(&c).iter().all(|x| x.is_nan()), "{c:?}");
+    }
+}
+
+#[test]
+fn heading_and_roll_rates_stop_at_gimbal_lock() {
+    let (w, f) = (Vector3::zeros(), Vector3::zeros());
+    let control = |a: &NavState, b: &NavState| ControlParameters::new(Some(a), b, &w, &f);
+    let lock = MAX_EULER_RATE_PITCH.to_degrees();
+    assert!((lock - 89.9).abs() < 1e-12);
+    // Beyond 89.9 deg at either end: heading and roll are not defined; pitch still is.
+    for (p0, p1) in [(89.95, 89.85), (89.0, 89.92), (-89.91, -89.8), (90.0, 89.5)] {
+        let c = control(
+            &attitude(0.0, deg(30.0), deg(p0), deg(5.0)),
+            &attitude(0.1, deg(31.0), deg(p1), deg(5.0)),
+        );
+        assert!(c.heading_rate.is_nan() && c.roll_rate.is_nan(), "{p0} {p1}");
+        assert!(
+            (c.pitch_rate - deg(p1 - p0) / 0.1).abs() < 1e-9,
+            "{p0} {p1}"
+        );
+    }
+    // Over the top in one update, wings level, the nose 0.5 deg past the vertical: heading and
+    // roll jump by half a turn although both ends are below 89.9 deg; the pitch goes up and
+    // back down to where it was.
+    let before = attitude(0.0, 0.0, deg(89.5), 0.0);
+    let after = attitude(0.02, PI, deg(89.5), PI);
+    let c = control(&before, &after);
+    assert!(c.heading_rate.is_nan() && c.roll_rate.is_nan());
+    assert!(c.pitch_rate.abs() < 1e-9);
+    // Towards the vertical without coming within 0.1 deg of it, the rates are defined: a pull-up
+    // from 88 to 89.8 deg, and a roll at 85 deg pitch.
+    let c = control(
+        &attitude(0.0, deg(30.0), deg(88.0), 0.0),
+        &attitude(0.1, deg(30.0), deg(89.8), 0.0),
+    );
+    assert!(
+        (rates(&c) - Vector3::new(0.0, deg(18.0), 0.0)).amax() < 1e-9,
+        "{c:?}"
+    );
+    let c = control(
+        &attitude(0.0, deg(30.0), deg(85.0), deg(10.0)),
+        &attitude(0.02, deg(30.0), deg(85.0), deg(12.0)),
+    );
+    assert!(
+        (rates(&c) - Vector3::new(0.0, 0.0, deg(100.0))).amax() < 1e-9,
+        "{c:?}"
+    );
+}
+
+#[test]
+fn guidance_takes_the_rates_from_the_state_before() {
+    // The first epoch's rates run from the start, the next from the first epoch; a state given
+    // to `update` alone is the start of the next difference too.
+    let start = attitude(0.0, deg(10.0), 0.0, 0.0);
+    let mut guidance = Guidance::without_route(&start).unwrap();
+    let means = (Vector3::zeros(), Vector3::zeros());
+    let p = guidance
+        .parameters(&attitude(0.5, deg(12.0), 0.0, 0.0), means)
+        .unwrap();
+    assert!((p.heading_rate - deg(4.0)).abs() < 1e-12 && p.pitch_rate.abs() < 1e-12);
+    guidance
+        .update(&attitude(1.0, deg(13.0), 0.0, 0.0))
+        .unwrap();
+    let p = guidance
+        .parameters(&attitude(1.5, deg(13.0), deg(1.0), 0.0), means)
+        .unwrap();
+    assert!(p.heading_rate.abs() < 1e-12 && (p.pitch_rate - deg(2.0)).abs() < 1e-12);
+    // A refused state changes nothing: the next rates still run from t = 1.5 s.
+    let mut bad = attitude(2.0, 0.0, 0.0, 0.0);
+    bad.q_nb.w = 2.0;
+    assert!(guidance.parameters(&bad, means).is_err());
+    let p = guidance
+        .parameters(&attitude(2.0, deg(13.0), deg(1.0), deg(-1.0)), means)
+        .unwrap();
+    assert!((p.roll_rate + deg(2.0)).abs() < 1e-12, "{p:?}");
 }
 
 #[test]
@@ -850,7 +722,12 @@ fn columns_and_rows_agree() {
     let mut guidance = Guidance::new(&start, route, 0.0).unwrap();
     let w = Vector3::new(0.1, 0.2, 0.3);
     let f = Vector3::new(-0.4, 0.5, -9.6);
-    let p = guidance.parameters(&start, (w, f)).unwrap();
+    // One second later, the heading 0.1 rad further on.
+    let here = NavState {
+        t: 1.0,
+        ..at(0.5, 0.1, Vector3::new(3.0, 4.0, -1.0), 0.3)
+    };
+    let p = guidance.parameters(&here, (w, f)).unwrap();
     let row = p.row();
     let get = |name: &str| row[PARAMETER_COLUMNS.iter().position(|c| *c == name).unwrap()];
     assert_eq!(get("ground_speed"), 5.0);
@@ -860,6 +737,8 @@ fn columns_and_rows_agree() {
     assert_eq!(get("distance_flown"), 0.0);
     assert_eq!(get("cross_track"), p.cross_track);
     assert_eq!(get("roll_rate"), p.roll_rate);
+    assert_eq!(get("heading_rate"), p.heading_rate);
+    assert!((p.heading_rate - 0.1).abs() < 1e-15, "{}", p.heading_rate);
     assert!(PARAMETER_UNITS.iter().filter(|u| u.is_angular()).count() == 11);
 }
 
@@ -867,19 +746,28 @@ fn columns_and_rows_agree() {
 // The navigator on a simulated flight
 // ---------------------------------------------------------------------------------------------
 
+/// Heading, pitch and roll of the truth at `t` \[rad\], straight from the elements of its
+/// `C_n^b` (seed eq 6): the first row is the nose `[cos θ cos ψ, cos θ sin ψ, -sin θ]`, and
+/// the last column ends in `sin γ cos θ, cos γ cos θ`.
+fn truth_euler(trajectory: &Trajectory, t: f64) -> Vector3<f64> {
+    let c = trajectory.motion(t).c_bn;
+    Vector3::new(
+        c[(0, 1)].atan2(c[(0, 0)]),
+        (-c[(0, 2)]).clamp(-1.0, 1.0).asin(),
+        c[(1, 2)].atan2(c[(2, 2)]),
+    )
+}
+
+/// The truth's mean Euler-angle rates over `(t0, t1]`: its wrapped angle differences.
+fn truth_mean_euler_rates(trajectory: &Trajectory, t0: f64, t1: f64) -> Vector3<f64> {
+    let (a, b) = (truth_euler(trajectory, t0), truth_euler(trajectory, t1));
+    Vector3::new(angle_diff(b.x, a.x), b.y - a.y, angle_diff(b.z, a.z)) / (t1 - t0)
+}
+
 /// The Euler-angle rates of the truth at `t` by central differences of its attitude.
 fn truth_euler_rates(trajectory: &Trajectory, t: f64) -> Vector3<f64> {
     let h = 1e-4;
-    let angles = |t: f64| {
-        let c_bn = schuler::rotation::dcm_from_quat(&trajectory.motion(t).q_nb).transpose();
-        euler_angles(&c_bn)
-    };
-    let (a, b) = (angles(t - h), angles(t + h));
-    Vector3::new(
-        angle_diff(b.0, a.0) / (2.0 * h),
-        (b.1 - a.1) / (2.0 * h),
-        angle_diff(b.2, a.2) / (2.0 * h),
-    )
+    truth_mean_euler_rates(trajectory, t - h, t + h)
 }
 
 #[derive(Debug, Default, Clone, Copy)]
@@ -892,7 +780,8 @@ struct Worst {
     body_rate: f64,
     specific_force: f64,
     euler_rates: f64,
-    euler_rates_exact: f64,
+    euler_rates_truth: f64,
+    euler_rates_mid: f64,
     distance_to_go: f64,
     cross_track: f64,
     bearing: f64,
@@ -957,6 +846,9 @@ fn parameters_of_a_navigated_turn_and_climb_match_the_truth() {
     let mut last_waypoint = Some(0);
     let mut ground_reference = 0.0;
     let mut previous_truth = trajectory.initial_truth();
+    // The epochs before, the navigator's and the truth's (the navigator sums its time from
+    // the sample intervals: it drifts from the truth's by 2e-11 s in 120 s).
+    let (mut previous_t, mut previous_truth_t) = (truth0.t, truth0.t);
     let mut plateau_heading_rate = 0.0_f64;
     let mut elapsed = 0.0;
     let mut epochs = 0;
@@ -1013,14 +905,21 @@ fn parameters_of_a_navigated_turn_and_climb_match_the_truth() {
         worst.specific_force = worst
             .specific_force
             .max((p.f_b - mid.f_b(truth.lat, truth.h)).amax());
+        // The Euler-angle rates: the means over the update, against the truth's angle
+        // differences over it (the navigator's attitude error over T), and to O(T²) the truth
+        // at the middle of the update (T²/24 times the third derivative of the angles).
         let rates = Vector3::new(p.heading_rate, p.pitch_rate, p.roll_rate);
+        let truth_mean = truth_mean_euler_rates(&trajectory, previous_t, state.t);
+        worst.euler_rates = worst.euler_rates.max((rates - truth_mean).amax());
+        let on_truth_rates = Vector3::new(t.heading_rate, t.pitch_rate, t.roll_rate);
+        let truth_mean_own = truth_mean_euler_rates(&trajectory, previous_truth_t, truth.t);
+        worst.euler_rates_truth = worst
+            .euler_rates_truth
+            .max((on_truth_rates - truth_mean_own).amax());
+        previous_truth_t = truth.t;
         let truth_rates_mid = truth_euler_rates(&trajectory, state.t - 0.5 * interval);
-        worst.euler_rates = worst.euler_rates.max((rates - truth_rates_mid).amax());
-        // With the exact instantaneous rate at t the chain is exact.
-        let exact = Vector3::new(t.heading_rate, t.pitch_rate, t.roll_rate);
-        worst.euler_rates_exact = worst
-            .euler_rates_exact
-            .max((exact - truth_euler_rates(&trajectory, state.t)).amax());
+        worst.euler_rates_mid = worst.euler_rates_mid.max((rates - truth_rates_mid).amax());
+        previous_t = state.t;
         if (30.0..=40.0).contains(&state.t) {
             plateau_heading_rate = plateau_heading_rate.max((p.heading_rate - deg(3.0)).abs());
         }
@@ -1060,15 +959,20 @@ fn parameters_of_a_navigated_turn_and_climb_match_the_truth() {
     assert!(worst.flight_path < 1e-7);
     assert!(worst.means < 1e-15, "{}", worst.means);
     assert!(worst.body_rate < 1e-4 && worst.specific_force < 1e-4);
-    // The end-of-interval attitude meets the mid-interval rate: first order in T, 1.5e-4
-    // rad/s during the 0.46 rad/s roll-in (T = 0.02 s); exact with the instantaneous rate.
-    assert!(worst.euler_rates < 3e-4, "{}", worst.euler_rates);
+    // The means over each update agree with the truth's: from the navigator's states to the
+    // growth of its attitude error over an update (1.3e-10 rad/s, 2.6e-12 rad in T = 0.02 s,
+    // in the roll-out; the kinematic equation with the end-of-update attitude lagged by
+    // 1.5e-4 rad/s in the 0.46 rad/s roll-in), from the truth's states to rounding over T.
+    // The truth at the middle of the update differs from its mean by T²/24 times the third
+    // derivative of the angles, as the body rate does.
+    assert!(worst.euler_rates < 1e-9, "{}", worst.euler_rates);
     assert!(
-        worst.euler_rates_exact < 1e-7,
+        worst.euler_rates_truth < 1e-13,
         "{}",
-        worst.euler_rates_exact
+        worst.euler_rates_truth
     );
-    assert!(plateau_heading_rate < 1e-6);
+    assert!(worst.euler_rates_mid < 1e-4, "{}", worst.euler_rates_mid);
+    assert!(plateau_heading_rate < 1e-9);
     assert!(worst.distance_to_go < 1e-3 && worst.cross_track < 1e-3 && worst.bearing < 1e-3);
     assert_eq!(switches.len(), 3);
     for (t, expected) in switches.iter().zip(WAYPOINT_TIMES) {

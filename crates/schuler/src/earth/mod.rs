@@ -16,6 +16,8 @@
 //!   [`wander_lat_lon_alpha`]): `C_e^n` of seed eq 4 and its extraction (seed eq 5), and the
 //!   wander-azimuth `C_e^w` of seed eq 15-16.
 //! - **Local frames** ([`LocalFrame`]): NED, ENU and NWU at the edges.
+//! - **Geodesics** ([`geodesic`]: [`geodesic_inverse`], [`geodesic_direct`]): distances and
+//!   azimuths on the ellipsoid by Vincenty's (1975) nested equations.
 //!
 //! ```
 //! use schuler::earth::{position_matrix, lat_lon, WGS84};
@@ -29,6 +31,7 @@
 
 mod ellipsoid;
 mod frames;
+pub mod geodesic;
 mod geodetic;
 mod gravity;
 mod position;
@@ -36,6 +39,10 @@ mod rates;
 
 pub use ellipsoid::{Ellipsoid, WGS84};
 pub use frames::LocalFrame;
+pub use geodesic::{
+    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse, Geodesic,
+    GeodesicPoint,
+};
 pub use gravity::{
     gravitation_e, gravitation_j2_e, normal_gravity, Gravity, GAMMA_E, SOMIGLIANA_K, WGS84_J2,
 };

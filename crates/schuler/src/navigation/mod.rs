@@ -13,9 +13,10 @@
 //! * [`navigate`] and [`Navigator::run`]: a whole series in one call, with the same numbers;
 //! * [`NavConfig`]: the algorithm choices; [`Vertical`] and the loops of [`vertical`];
 //! * [`NavState`]: the output record;
-//! * [`parameters`]: navigation, guidance and control parameters per output epoch (ground
-//!   speed, track, drift angle, distance flown and to go, cross-track error, body rates; seed
-//!   导航参数), on Vincenty's ellipsoidal geodesics.
+//! * [`parameters`]: navigation and control parameters per output epoch (ground speed, track,
+//!   drift angle, body rates, mean Euler-angle rates; seed 导航参数) and their flat record;
+//! * [`guidance`]: route guidance (distance flown and to go, bearing, cross-track error) on
+//!   the ellipsoidal geodesics of [`crate::earth::geodesic`].
 //!
 //! ## Body increments
 //!
@@ -137,6 +138,7 @@ mod batch;
 mod body;
 mod compensation;
 mod config;
+pub mod guidance;
 mod local_level;
 mod navigator;
 pub mod parameters;
@@ -147,10 +149,14 @@ pub use batch::{navigate, ImuSeries, InputKind};
 pub use compensation::{Calibration, Compensation, MAX_MISALIGNMENT, MAX_SCALE_FACTOR_ERROR};
 pub use config::{Algorithm, AltitudeReference, EarthTerms, NavConfig, PositionUpdate, Vertical};
 pub use navigator::Navigator;
+// The geodesics live in `crate::earth`; re-exported here, where they were first.
+pub use crate::earth::{
+    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse, Geodesic,
+    GeodesicPoint,
+};
+pub use guidance::{Guidance, GuidanceParameters, Leg, Route, Waypoint, MIN_LEG_LENGTH};
 pub use parameters::{
-    geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse,
-    ControlParameters, Geodesic, GeodesicPoint, Guidance, GuidanceParameters, Leg,
-    MotionParameters, NavParameters, ParameterUnit, Route, Waypoint, MIN_LEG_LENGTH,
+    ControlParameters, MotionParameters, NavParameters, ParameterUnit, MAX_EULER_RATE_PITCH,
     MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
 };
 pub use state::{NavState, MAX_LATITUDE};
