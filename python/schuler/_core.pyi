@@ -138,6 +138,7 @@ def navigate_ned(
     calibration: dict[str, object] | None = None,
     altitude: _A | None = None,
     counts: bool = False,
+    means: bool = True,
 ) -> tuple[_A, _A]: ...
 
 class NavigatorCore:

@@ -176,6 +176,7 @@ def navigate(
     calibration: Calibration | None = None,
     altitude: ArrayLike | None = None,
     counts: bool = False,
+    means: bool = True,
     **options: Any,
 ) -> Solution:
     """Navigate increments ``dtheta`` [rad] and ``dv`` [m/s] ``(n, 3)`` (body FRD) stamped ``t``
@@ -183,10 +184,11 @@ def navigate(
     q3)``. ``config`` (or its fields as keywords, e.g. ``samples=1, coning="previous"``) chooses
     the algorithms; ``calibration`` the instrument errors removed; ``altitude`` ``(n,)`` [m] feeds
     a damped vertical channel without ``reference_height``; ``counts=True`` means the columns are
-    pulse counts (the calibration must hold the quanta). Returns one row per update."""
+    pulse counts (the calibration must hold the quanta). ``means=False`` leaves out the update
+    means ``omega_ib_b``, ``f_b`` (less memory). Returns one row per update."""
     cfg = _config(config, options)
     t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
-    states, means = call(
+    states, update_means = call(
         _core.navigate_ned,
         (t_rows.shape[0],),
         t_rows,
@@ -197,8 +199,9 @@ def navigate(
         calibration.to_core() if calibration is not None else None,
         h,
         counts,
+        means,
     )
-    return Solution.from_core(states, means)
+    return Solution.from_core(states, update_means)
 
 
 class Navigator:

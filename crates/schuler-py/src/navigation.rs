@@ -8,13 +8,13 @@
 
 use nalgebra::{Quaternion, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use schuler::attitude::Coning;
 use schuler::earth::Gravity;
 use schuler::navigation::{
-    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms, ImuSeries, InputKind,
+    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms,
     NavConfig, NavState, Navigator, PositionUpdate, Vertical,
 };
 use schuler::Error;
@@ -219,86 +219,117 @@ pub fn state_to_array(s: &NavState) -> [f64; 11] {
     ]
 }
 
-/// The input columns of a batch, copied out of numpy (so the GIL can be released).
-struct Columns {
-    t: Vec<f64>,
-    dtheta: Vec<Vector3<f64>>,
-    dv: Vec<Vector3<f64>>,
-    altitude: Option<Vec<f64>>,
-    kind: InputKind,
+/// The input columns of a batch, borrowed from numpy (`(n, 1)`, `(n, 3)`, `(n, 3)`, optional
+/// `(n, 1)`), checked for equal lengths.
+struct Columns<'a> {
+    t: &'a [[f64; 1]],
+    dtheta: &'a [[f64; 3]],
+    dv: &'a [[f64; 3]],
+    altitude: Option<&'a [[f64; 1]]>,
+    counts: bool,
 }
 
-impl Columns {
+impl<'a> Columns<'a> {
     fn new(
         py: Python<'_>,
-        t: &PyReadonlyArray2<'_, f64>,
-        dtheta: &PyReadonlyArray2<'_, f64>,
-        dv: &PyReadonlyArray2<'_, f64>,
-        altitude: Option<&PyReadonlyArray2<'_, f64>>,
+        t: &'a PyReadonlyArray2<'_, f64>,
+        dtheta: &'a PyReadonlyArray2<'_, f64>,
+        dv: &'a PyReadonlyArray2<'_, f64>,
+        altitude: Option<&'a PyReadonlyArray2<'_, f64>>,
         counts: bool,
-    ) -> PyResult<Columns> {
-        let vectors = |arg, a| -> PyResult<Vec<Vector3<f64>>> {
-            Ok(rows::<3>(py, arg, a)?
-                .iter()
-                .map(|r| Vector3::from(*r))
-                .collect())
-        };
+    ) -> PyResult<Columns<'a>> {
         let (gyro, accel) = if counts {
             ("gyro_counts", "accel_counts")
         } else {
             ("dtheta", "dv")
         };
-        Ok(Columns {
-            t: rows::<1>(py, "t", t)?.iter().map(|r| r[0]).collect(),
-            dtheta: vectors(gyro, dtheta)?,
-            dv: vectors(accel, dv)?,
-            altitude: match altitude {
-                Some(a) => Some(rows::<1>(py, "altitude", a)?.iter().map(|r| r[0]).collect()),
-                None => None,
-            },
-            kind: if counts {
-                InputKind::Counts
-            } else {
-                InputKind::Increments
-            },
-        })
+        let columns = Columns {
+            t: rows::<1>(py, "t", t)?,
+            dtheta: rows::<3>(py, gyro, dtheta)?,
+            dv: rows::<3>(py, accel, dv)?,
+            altitude: altitude.map(|a| rows::<1>(py, "altitude", a)).transpose()?,
+            counts,
+        };
+        let n = columns.t.len();
+        let lengths = [
+            (gyro, columns.dtheta.len()),
+            (accel, columns.dv.len()),
+            ("altitude", columns.altitude.map_or(n, <[_]>::len)),
+        ];
+        for (arg, found) in lengths {
+            if found != n {
+                let e = Error::Shape {
+                    arg,
+                    expected: format!("{n} rows (as t)"),
+                    found: format!("{found} rows"),
+                };
+                return Err(to_py(py, &e));
+            }
+        }
+        Ok(columns)
     }
 
-    fn series(&self) -> ImuSeries<'_> {
-        let mut series = ImuSeries::new(&self.t, &self.dtheta, &self.dv);
-        if let Some(altitude) = &self.altitude {
-            series = series.with_altitude(altitude);
-        }
-        ImuSeries {
-            kind: self.kind,
-            ..series
-        }
+    fn len(&self) -> usize {
+        self.t.len()
     }
 }
 
-/// Run `navigator` over `columns`, returning the states and update means row after row.
-fn run(navigator: &mut Navigator, columns: &Columns) -> schuler::Result<(Vec<f64>, Vec<f64>)> {
-    let series = columns.series();
-    let updates = navigator.updates_after(series.len());
-    let mut out = vec![navigator.state(); updates];
-    let mut means = Vec::with_capacity(6 * updates);
-    // Step row by row (as `Navigator::run` does) to collect the means of every update.
-    for k in 0..series.len() {
-        let (t, dtheta, dv) = (series.t[k], &series.dtheta_b[k], &series.dv_b[k]);
-        let altitude = series.altitude.map(|h| h[k]);
-        let result = match (series.kind, altitude) {
-            (InputKind::Increments, None) => navigator.step_at(t, dtheta, dv),
-            (InputKind::Increments, Some(h)) => navigator.step_at_with_altitude(t, dtheta, dv, h),
-            (InputKind::Counts, altitude) => navigator.step_counts_at(t, dtheta, dv, altitude),
+/// Run `navigator` over `columns`, writing the state (11 numbers) and, if asked, the update
+/// means (6 numbers) of every completed update into the output rows, in order (the rows of
+/// [`Navigator::step_at`] and its variants, so the numbers equal the streaming ones).
+fn run_into(
+    navigator: &mut Navigator,
+    columns: &Columns<'_>,
+    states: &mut [f64],
+    mut means: Option<&mut [f64]>,
+) -> schuler::Result<()> {
+    let mut written = 0;
+    for k in 0..columns.len() {
+        let t = columns.t[k][0];
+        let dtheta = Vector3::from(columns.dtheta[k]);
+        let dv = Vector3::from(columns.dv[k]);
+        let altitude = columns.altitude.map(|h| h[k][0]);
+        let result = match (columns.counts, altitude) {
+            (false, None) => navigator.step_at(t, &dtheta, &dv),
+            (false, Some(h)) => navigator.step_at_with_altitude(t, &dtheta, &dv, h),
+            (true, altitude) => navigator.step_counts_at(t, &dtheta, &dv, altitude),
         };
         if let Some(state) = result.map_err(|e| e.at(k))? {
-            out[means.len() / 6] = state;
-            let (w, f) = navigator.last_update_means();
-            means.extend_from_slice(&[w.x, w.y, w.z, f.x, f.y, f.z]);
+            states[11 * written..11 * written + 11].copy_from_slice(&state_to_array(&state));
+            if let Some(means) = means.as_deref_mut() {
+                let (w, f) = navigator.last_update_means();
+                means[6 * written..6 * written + 6]
+                    .copy_from_slice(&[w.x, w.y, w.z, f.x, f.y, f.z]);
+            }
+            written += 1;
         }
     }
-    let n = means.len() / 6;
-    let states = out[..n].iter().flat_map(state_to_array).collect();
+    Ok(())
+}
+
+/// Navigate `columns` into fresh numpy arrays (GIL released while navigating).
+fn navigate_into_arrays<'py>(
+    py: Python<'py>,
+    navigator: &mut Navigator,
+    columns: &Columns<'_>,
+    with_means: bool,
+) -> PyResult<StatesAndMeans<'py>> {
+    let updates = navigator.updates_after(columns.len());
+    let states = PyArray2::<f64>::zeros(py, [updates, 11], false);
+    let means = PyArray2::<f64>::zeros(py, [if with_means { updates } else { 0 }, 6], false);
+    {
+        let mut states_rw = states.readwrite();
+        let mut means_rw = means.readwrite();
+        let s = states_rw
+            .as_slice_mut()
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        let m = means_rw
+            .as_slice_mut()
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        let m = with_means.then_some(m);
+        py.detach(|| run_into(navigator, columns, s, m))
+            .map_err(|e| to_py(py, &e))?;
+    }
     Ok((states, means))
 }
 
@@ -314,7 +345,7 @@ fn array<'py>(py: Python<'py>, cols: usize, flat: Vec<f64>) -> PyResult<Bound<'p
 /// external reference; `counts=True` when the columns are pulse counts (the calibration holds
 /// the quanta). Returns `(states (m, 11), means (m, 6))`, one row per update.
 #[pyfunction]
-#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false))]
+#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false, means=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_ned<'py>(
     py: Python<'py>,
@@ -326,16 +357,14 @@ pub fn navigate_ned<'py>(
     calibration: Option<&Bound<'py, PyDict>>,
     altitude: Option<PyReadonlyArray2<'_, f64>>,
     counts: bool,
+    means: bool,
 ) -> PyResult<StatesAndMeans<'py>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
     let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
     let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
         .map_err(|e| to_py(py, &e))?;
-    let (states, means) = py
-        .detach(|| run(&mut navigator, &columns))
-        .map_err(|e| to_py(py, &e))?;
-    Ok((array(py, 11, states)?, array(py, 6, means)?))
+    navigate_into_arrays(py, &mut navigator, &columns, means)
 }
 
 /// Navigation and guidance parameters of a solution: `states (m, 11)`, `means (m, 6)` (from
@@ -432,11 +461,7 @@ impl NavigatorCore {
         counts: bool,
     ) -> PyResult<StatesAndMeans<'py>> {
         let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
-        let navigator = &mut self.navigator;
-        let (states, means) = py
-            .detach(|| run(navigator, &columns))
-            .map_err(|e| to_py(py, &e))?;
-        Ok((array(py, 11, states)?, array(py, 6, means)?))
+        navigate_into_arrays(py, &mut self.navigator, &columns, true)
     }
 
     /// The state after the last completed update (11 numbers).

@@ -150,7 +150,7 @@ pub fn navigate_file<'py>(
         .accel_quantum
         .map(Into::into)
         .or(options.accel_quantum);
-    let mut reader = ImuReader::open(&imu_path, &options).map_err(|e| io_error(py, &e))?;
+    let reader = ImuReader::open(&imu_path, &options).map_err(|e| io_error(py, &e))?;
     let initial = match (initial, reader.initial()) {
         (Some(s), _) => state_from_array(s),
         (None, Some(row)) => state_of_row(row),
@@ -161,8 +161,8 @@ pub fn navigate_file<'py>(
             )))
         }
     };
-    let mut navigator = Navigator::new(initial, config, compensation).map_err(|e| to_py(py, &e))?;
-    let mut altitude = match altitude {
+    let navigator = Navigator::new(initial, config, compensation).map_err(|e| to_py(py, &e))?;
+    let altitude = match altitude {
         Some((t, h)) => {
             let (t, h) = (t.as_slice()?.to_vec(), h.as_slice()?.to_vec());
             if t.is_empty() || t.len() != h.len() {
@@ -180,7 +180,7 @@ pub fn navigate_file<'py>(
         None => None,
     };
     let kind = reader.kind();
-    let mut guidance = match (parameters, route) {
+    let guidance = match (parameters, route) {
         (false, _) => None,
         (true, None) => Some(Guidance::without_route(&initial).map_err(|e| to_py(py, &e))?),
         (true, Some(points)) => {
@@ -193,92 +193,72 @@ pub fn navigate_file<'py>(
     } else {
         Vec::new()
     };
-    let mut writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
-    let mut row = [0.0; PARAMETER_COUNT];
-    let mut block = ImuBlock::default();
-    let mut rates = RateIntegrator {
-        t_previous: f64::NEG_INFINITY,
-        mean: rate_model(read)?,
-        ..RateIntegrator::default()
+    let writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
+    let mut stage = Stage {
+        navigator,
+        guidance,
+        altitude,
+        rates: RateIntegrator {
+            t_previous: f64::NEG_INFINITY,
+            mean: rate_model(read)?,
+            ..RateIntegrator::default()
+        },
+        kind,
+        t0: initial.t,
+        skipped: 0,
+        used: 0,
     };
-    let mut skipped = 0usize;
-    let mut used = 0usize;
+    let progress = progress.map(Bound::unbind);
+    let file_len = reader.file_len();
+    let (format, axes) = (reader.format(), reader.axes());
     let mut warnings: Vec<String> = Vec::new();
-    let t0 = initial.t;
-    let block_rows = block_rows.max(1);
-    loop {
-        let step = py.detach(|| -> Result<usize, StepError> {
-            let n = reader
-                .read_block(&mut block, block_rows)
-                .map_err(StepError::Io)?;
-            for k in 0..n {
-                let t = block.t[k];
-                let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
-                if t <= t0 {
-                    skipped += 1;
-                    if kind == ImuKind::Rates {
-                        rates.skip(t, gyro, accel);
+    let mut rows_read = 0;
+    let (outcome, writer) = py.detach(|| {
+        run_threads(
+            reader,
+            writer,
+            block_rows.max(1),
+            |input: &InBlock, out: &mut OutBlock| stage.block(input, out),
+            |input: &InBlock| {
+                warnings.extend(input.warnings.iter().map(|w| w.to_string()));
+                rows_read = input.rows_read;
+                Python::attach(|py| {
+                    if let Some(callback) = &progress {
+                        callback.call1(py, (input.rows_read, input.bytes_read, file_len))?;
                     }
-                    continue;
-                }
-                let (dtheta, dv) = match kind {
-                    ImuKind::Rates => rates.increments(t0, t, gyro, accel),
-                    _ => (gyro, accel),
-                };
-                let result = match altitude.as_mut() {
-                    Some(series) => {
-                        let h = series.at(t);
-                        navigator.step_at_with_altitude(t, &dtheta, &dv, h)
-                    }
-                    None => navigator.step_at(t, &dtheta, &dv),
-                };
-                used += 1;
-                match result {
-                    Ok(Some(state)) => {
-                        let values: &[f64] = match guidance.as_mut() {
-                            Some(g) => {
-                                let p = g
-                                    .parameters(&state, navigator.last_update_means())
-                                    .map_err(|e| StepError::Nav(e, block.rows[k]))?;
-                                row = csv_units(p.row());
-                                &row
-                            }
-                            None => &[],
-                        };
-                        writer
-                            .write_row(&nav_row(&state), values)
-                            .map_err(StepError::Io)?;
-                    }
-                    Ok(None) => {}
-                    Err(e) => return Err(StepError::Nav(e, block.rows[k])),
-                }
+                    // Ctrl-C: the rows so far stay in the file as whole lines.
+                    py.check_signals()
+                })
+            },
+        )
+    });
+    let mut writer = match (outcome, writer) {
+        (Ok(()), Some(writer)) => writer,
+        (Ok(()), None) => {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "the writer thread ended without its error",
+            ))
+        }
+        (Err(stop), mut writer) => {
+            // Everything written so far is whole lines: leave a valid CSV behind.
+            if let Some(w) = writer.as_mut() {
+                let _ = w.flush();
             }
-            Ok(n)
-        });
-        let n = match step {
-            Ok(n) => n,
-            Err(e) => {
-                // Everything written so far is whole lines: leave a valid CSV behind.
-                let _ = writer.flush();
-                return Err(match e {
-                    StepError::Io(e) => io_error(py, &e),
-                    StepError::Nav(e, row) => nav_error(py, &e, &imu_path, row),
-                });
-            }
-        };
-        warnings.extend(reader.take_warnings().into_iter().map(|w| w.to_string()));
-        if let Some(callback) = &progress {
-            callback.call1((reader.rows_read(), reader.bytes_read(), reader.file_len()))?;
+            return Err(match stop {
+                Stop::Io(e) => io_error(py, &e),
+                Stop::Nav(e, row) => nav_error(py, &e, &imu_path, row),
+                Stop::Python(e) => e,
+            });
         }
-        if let Err(e) = py.check_signals() {
-            // Ctrl-C: the rows so far stay in the file as whole lines.
-            let _ = writer.flush();
-            return Err(e);
-        }
-        if n == 0 {
-            break;
-        }
-    }
+    };
+    let Stage {
+        navigator,
+        altitude,
+        skipped,
+        used,
+        t0,
+        ..
+    } = stage;
     if used == 0 {
         let _ = writer.flush();
         return Err(PyValueError::new_err(format!(
@@ -297,12 +277,12 @@ pub fn navigate_file<'py>(
     let rows = writer.rows();
     writer.finish().map_err(|e| io_error(py, &e))?;
     let summary = PyDict::new(py);
-    summary.set_item("rows_read", reader.rows_read())?;
+    summary.set_item("rows_read", rows_read)?;
     summary.set_item("samples_used", used)?;
     summary.set_item("samples_skipped", skipped)?;
     summary.set_item("updates", rows)?;
-    summary.set_item("format", reader.format().name())?;
-    summary.set_item("axes", reader.axes().name())?;
+    summary.set_item("format", format.name())?;
+    summary.set_item("axes", axes.name())?;
     summary.set_item("kind", kind_name(kind))?;
     summary.set_item("warnings", PyList::new(py, warnings)?)?;
     summary.set_item(
@@ -352,9 +332,177 @@ pub fn guidance(
     Guidance::new(start, Route::new(waypoints)?, capture_radius)
 }
 
-enum StepError {
+/// Why a run stopped early.
+enum Stop {
+    /// The file (reading or writing).
     Io(schuler_io::Error),
+    /// The navigator, at this 1-based file line.
     Nav(schuler::Error, usize),
+    /// The progress callback raised, or Ctrl-C.
+    Python(PyErr),
+}
+
+/// A block of samples from the reader thread, with what the reader knew after it.
+struct InBlock {
+    block: ImuBlock,
+    warnings: Vec<schuler_io::Warning>,
+    rows_read: usize,
+    bytes_read: u64,
+    /// The error that ended the read; the block holds the good samples before it.
+    error: Option<schuler_io::Error>,
+}
+
+/// A block of output rows for the writer thread (the parameters row after row, if any).
+#[derive(Default)]
+struct OutBlock {
+    rows: Vec<NavRow>,
+    extra: Vec<f64>,
+}
+
+/// Blocks in flight between two threads.
+const IN_FLIGHT: usize = 3;
+
+/// Read, navigate and write on three threads, blocks passed by bounded channels and recycled
+/// (no allocation per block once the first few are full): the reader thread parses, this
+/// thread runs `navigate` on every block in order, the writer thread formats and writes.
+/// `after_block` runs on this thread after each block (progress, Ctrl-C). A stop keeps the
+/// order: the rows navigated before it are written before the writer is returned.
+fn run_threads(
+    mut reader: ImuReader,
+    mut writer: NavWriter<std::fs::File>,
+    block_rows: usize,
+    mut navigate: impl FnMut(&InBlock, &mut OutBlock) -> Result<(), Stop>,
+    mut after_block: impl FnMut(&InBlock) -> PyResult<()>,
+) -> (Result<(), Stop>, Option<NavWriter<std::fs::File>>) {
+    use std::sync::mpsc::sync_channel;
+    let (full_tx, full_rx) = sync_channel::<InBlock>(IN_FLIGHT);
+    let (free_tx, free_rx) = sync_channel::<ImuBlock>(IN_FLIGHT);
+    let (out_tx, out_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
+    let (spent_tx, spent_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
+    for _ in 0..IN_FLIGHT {
+        let _ = free_tx.send(ImuBlock::default());
+        let _ = spent_tx.send(OutBlock::default());
+    }
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            while let Ok(mut block) = free_rx.recv() {
+                let (n, error) = match reader.read_block(&mut block, block_rows) {
+                    Ok(n) => (n, None),
+                    Err(e) => (block.len(), Some(e)),
+                };
+                let last = n == 0 || error.is_some();
+                let input = InBlock {
+                    block,
+                    warnings: reader.take_warnings(),
+                    rows_read: reader.rows_read(),
+                    bytes_read: reader.bytes_read(),
+                    error,
+                };
+                if full_tx.send(input).is_err() || last {
+                    break;
+                }
+            }
+        });
+        let written = scope.spawn(move || {
+            for out in out_rx {
+                writer.write_rows(&out.rows, &out.extra)?;
+                let _ = spent_tx.send(out);
+            }
+            Ok::<_, schuler_io::Error>(writer)
+        });
+        let mut outcome = Ok(());
+        for mut input in full_rx.iter() {
+            let Ok(mut out) = spent_rx.recv() else {
+                break; // the writer failed: its error is reported below
+            };
+            out.rows.clear();
+            out.extra.clear();
+            let navigated = navigate(&input, &mut out);
+            let end = input.block.is_empty() || input.error.is_some();
+            if out_tx.send(out).is_err() {
+                break;
+            }
+            let stop = match (navigated, input.error.take()) {
+                (Err(stop), _) => Some(stop),
+                (Ok(()), Some(e)) => Some(Stop::Io(e)),
+                (Ok(()), None) => after_block(&input).err().map(Stop::Python),
+            };
+            if let Some(stop) = stop {
+                outcome = Err(stop);
+                break;
+            }
+            input.block.clear();
+            let _ = free_tx.send(input.block);
+            if end {
+                break;
+            }
+        }
+        drop(out_tx);
+        drop(free_tx);
+        // Unblock the reader if it waits to send: drop the receiver of full blocks.
+        drop(full_rx);
+        match written.join() {
+            Ok(Ok(writer)) => (outcome, Some(writer)),
+            // The writer dropped itself (flushing its whole lines) when it failed.
+            Ok(Err(e)) => (Err(Stop::Io(e)), None),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
+}
+
+/// The navigation stage of the pipeline (runs on the calling thread, block after block).
+struct Stage {
+    navigator: Navigator,
+    guidance: Option<Guidance>,
+    altitude: Option<AltitudeSeries>,
+    rates: RateIntegrator,
+    kind: ImuKind,
+    t0: f64,
+    skipped: usize,
+    used: usize,
+}
+
+impl Stage {
+    fn block(&mut self, input: &InBlock, out: &mut OutBlock) -> Result<(), Stop> {
+        let block = &input.block;
+        for k in 0..block.len() {
+            let t = block.t[k];
+            let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
+            if t <= self.t0 {
+                self.skipped += 1;
+                if self.kind == ImuKind::Rates {
+                    self.rates.skip(t, gyro, accel);
+                }
+                continue;
+            }
+            let (dtheta, dv) = match self.kind {
+                ImuKind::Rates => self.rates.increments(self.t0, t, gyro, accel),
+                _ => (gyro, accel),
+            };
+            let result = match self.altitude.as_mut() {
+                Some(series) => {
+                    let h = series.at(t);
+                    self.navigator.step_at_with_altitude(t, &dtheta, &dv, h)
+                }
+                None => self.navigator.step_at(t, &dtheta, &dv),
+            };
+            self.used += 1;
+            match result {
+                Ok(Some(state)) => {
+                    if let Some(g) = self.guidance.as_mut() {
+                        let p = g
+                            .parameters(&state, self.navigator.last_update_means())
+                            .map_err(|e| Stop::Nav(e, block.rows[k]))?;
+                        out.extra.extend_from_slice(&csv_units(p.row()));
+                    }
+                    out.rows.push(nav_row(&state));
+                }
+                Ok(None) => {}
+                Err(e) => return Err(Stop::Nav(e, block.rows[k])),
+            }
+        }
+        Ok(())
+    }
 }
 
 fn nav_error(py: Python<'_>, e: &schuler::Error, path: &std::path::Path, row: usize) -> PyErr {
