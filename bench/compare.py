@@ -250,6 +250,13 @@ class Bench:
             self.s(f"python {config}{suffix}").add(rate, run.rss_mib, c_rate, batch[config])
             rust_rate = float(rust[config]["rate"])
             self.pairs.setdefault(f"python/rust {config}{suffix}", []).append(rate / rust_rate)
+        rate = float(batch["c_reference_out"]["rate"])
+        self.s(f"python c_reference_out{suffix}").add(
+            rate, run.rss_mib, c_rate, batch["c_reference_out"]
+        )
+        self.pairs.setdefault(f"python/rust c_reference_out{suffix}", []).append(
+            rate / float(rust["c_reference"]["rate"])
+        )
         run_rate = float(rust["c_reference_run"]["rate"])
         python_rate = float(batch["c_reference"]["rate"])
         self.pairs.setdefault(f"python/rust run{suffix}", []).append(python_rate / run_rate)
@@ -372,6 +379,17 @@ class Bench:
                 "C loop",
                 "≥ 0.8 × Rust",
                 yes(py >= PYTHON_VS_RUST, f"{py:.2f}× Rust"),
+            )
+        )
+        py_out = median(self.pairs["python/rust c_reference_out"])
+        rows.append(
+            self.row(
+                "python c_reference_out",
+                "Python batch call",
+                "the same into reused output arrays (`out=`, e.g. a Monte Carlo loop)",
+                "C loop",
+                "≥ 0.8 × Rust",
+                yes(py_out >= PYTHON_VS_RUST, f"{py_out:.2f}× Rust"),
             )
         )
         py_default = median(self.pairs["python/rust default"])

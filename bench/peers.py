@@ -58,13 +58,20 @@ def batch(path: str, reps: int) -> None:
         [t[0] - (t[1] - t[0]), math.radians(LAT_DEG), math.radians(LON_DEG), H]
         + [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     )
-    configs = {"c_reference": Config.c_reference(), "default": Config()}
+    configs = {
+        "c_reference": Config.c_reference(),
+        "default": Config(),
+        "c_reference_out": Config.c_reference(),
+    }
+    # Output buffers reused from run to run (a Monte Carlo loop): no fresh pages to zero.
+    out = (np.zeros((len(t), 11)), np.zeros((len(t), 6)))
     times: dict[str, list[float]] = {name: [] for name in configs}
     h_ends: dict[str, float] = {}
     for rep in range(reps):
         for name, config in configs.items():
+            reuse = {"out": out} if name.endswith("_out") else {}
             start = time.perf_counter()
-            solution = navigate(t, dtheta, dv, initial, config=config)
+            solution = navigate(t, dtheta, dv, initial, config=config, **reuse)
             seconds = time.perf_counter() - start
             times[name].append(seconds)
             h_end = h_ends[name] = float(solution.h[-1])

@@ -6,15 +6,28 @@ import subprocess
 import sys
 
 
-def run(*args: str) -> subprocess.CompletedProcess[str]:
+def run(*args: str, cwd: object = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *args], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "schuler.cli", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=cwd,
     )
 
 
-def test_demo_prints_the_worked_example():
-    result = run("demo")
+def test_demo_prints_the_worked_example(tmp_path):
+    result = run("demo", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+    # The main job: a navigation-grade flight navigated from its files, errors printed and
+    # plotted. Free-inertial with 10 arcsec accelerometer misalignment over 19 min: hundreds of
+    # metres (the demo explains the Schuler amplitude), not kilometres.
+    assert "navigation-grade IMU" in result.stdout and "largest: horizontal" in result.stdout
+    worst = float(result.stdout.split("largest: horizontal ")[1].split(" m")[0])
+    assert 10.0 < worst < 2000.0
+    png = tmp_path / "out" / "demo" / "navigation-errors.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "out" / "demo" / "nav.csv").stat().st_size > 1_000_000
     assert "C_n^b (seed eq 6)" in result.stdout
     # Normal gravity at the equator, printed by the demo, is the published value.
     assert "9.780325336" in result.stdout

@@ -271,3 +271,17 @@ def test_navigation_parameters_against_pyproj_and_the_truth():
     turning = np.abs(rate) > np.radians(2.9)
     assert turning.sum() > 100
     np.testing.assert_allclose(p["heading_rate"][1:][turning], rate[turning], rtol=0, atol=1e-4)
+
+
+def test_reused_output_buffers_give_the_same_numbers():
+    sim = simulate(FLIGHT, rate_hz=50.0)
+    fresh = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial)
+    n = len(sim.t) // 2
+    out = (np.full((n + 5, 11), np.nan), np.full((n + 5, 6), np.nan))
+    reused = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial, out=out)
+    assert np.array_equal(reused.states(), fresh.states())
+    assert np.array_equal(reused.f_b, fresh.f_b)
+    assert np.shares_memory(reused.t, out[0])
+    with pytest.raises(errors.ShapeError) as info:
+        navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial, out=(out[0][:10], out[1]))
+    assert info.value.arg == "out[0]"

@@ -19,7 +19,23 @@ Notation contract (the long form is ``docs/conventions.md``; the seed's equation
   (``.arg``) and the element (``.index``).
 """
 
-from . import attitude, earth, errors, navigation, rotation
-from ._core import __version__
+import importlib
+from typing import Any
 
 __all__ = ["__version__", "attitude", "earth", "errors", "navigation", "rotation"]
+
+_SUBMODULES = {"attitude", "earth", "errors", "navigation", "rotation"}
+
+
+def __getattr__(name: str) -> Any:
+    """Import the submodules and the native module on first use (PEP 562), so that the command
+    line can configure the process (e.g. numpy's BLAS threads) before numpy loads."""
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name == "__version__":
+        return importlib.import_module("._core", __name__).__version__
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

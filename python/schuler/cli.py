@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
-
-from . import __version__
-from .errors import SchulerError
+from importlib import metadata
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -101,6 +100,7 @@ def _allan(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from . import allan
+    from .errors import SchulerError
     from .files import read_imu_csv
 
     imu = read_imu_csv(args.imu)
@@ -275,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="schuler: strapdown inertial navigation (Rust core, Python front).",
         epilog="Example: schuler demo",
     )
-    parser.add_argument("--version", action="version", version=f"schuler {__version__}")
+    parser.add_argument("--version", action="version", version=f"schuler {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     demo = sub.add_parser(
         "demo",
@@ -454,8 +454,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _version() -> str:
+    try:
+        return metadata.version("schuler")
+    except metadata.PackageNotFoundError:  # running from a source tree without installing
+        return "unknown"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``schuler`` command."""
+    # The work runs in Rust threads; numpy's BLAS threads (started when numpy loads, which the
+    # native module does) would only spin against them on a small machine. The CLI does no
+    # linear algebra large enough to need them. Set before anything imports numpy.
+    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
+    from .errors import SchulerError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -177,6 +177,7 @@ def navigate(
     altitude: ArrayLike | None = None,
     counts: bool = False,
     means: bool = True,
+    out: tuple[FloatArray, FloatArray] | None = None,
     **options: Any,
 ) -> Solution:
     """Navigate increments ``dtheta`` [rad] and ``dv`` [m/s] ``(n, 3)`` (body FRD) stamped ``t``
@@ -185,7 +186,11 @@ def navigate(
     the algorithms; ``calibration`` the instrument errors removed; ``altitude`` ``(n,)`` [m] feeds
     a damped vertical channel without ``reference_height``; ``counts=True`` means the columns are
     pulse counts (the calibration must hold the quanta). ``means=False`` leaves out the update
-    means ``omega_ib_b``, ``f_b`` (less memory). Returns one row per update."""
+    means ``omega_ib_b``, ``f_b`` (less memory). ``out = (states, means)``, float64 C arrays of
+    at least ``(m, 11)`` and ``(m, 6)`` (``m`` the number of updates; ``(0, 6)`` with
+    ``means=False``), are written instead of fresh arrays: reusing them over many runs (Monte
+    Carlo) saves the operating system's zeroing of new memory. Returns one row per update
+    (views into ``out`` when given)."""
     cfg = _config(config, options)
     t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
     states, update_means = call(
@@ -200,7 +205,11 @@ def navigate(
         h,
         counts,
         means,
+        out,
     )
+    if out is not None:  # the first m rows are this run's (m updates of cfg.samples samples)
+        m = len(t_rows) // cfg.samples
+        states, update_means = states[:m], update_means[: m if means else 0]
     return Solution.from_core(states, update_means)
 
 
@@ -344,8 +353,8 @@ PARAMETER_COLUMNS: list[str] = list(_core.parameter_columns()[0])
 ``drift_angle`` (track - heading), ``flight_path_angle`` [rad], ``distance_flown`` [m],
 ``waypoint`` (index of the active one, NaN when none), ``distance_to_go`` [m], ``bearing``,
 ``desired_track`` [rad], ``cross_track`` (right of the leg positive), ``along_track`` [m],
-``time_to_go`` [s], ``omega_x..z`` [rad/s] and ``f_x..z`` [m/s^2] (means over each update, body
-FRD), ``heading_rate``, ``pitch_rate``, ``roll_rate`` [rad/s]."""
+``time_to_go`` [s], ``omega_x..z`` [rad/s] and ``f_x..z`` [m/s^2] (body FRD), ``heading_rate``,
+``pitch_rate``, ``roll_rate`` [rad/s]: the control columns are means over each update."""
 
 
 def parameter_columns() -> list[str]:

@@ -8,14 +8,14 @@
 
 use nalgebra::{Quaternion, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use schuler::attitude::Coning;
 use schuler::earth::Gravity;
 use schuler::navigation::{
-    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms,
-    NavConfig, NavState, Navigator, PositionUpdate, Vertical,
+    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms, NavConfig, NavState,
+    Navigator, PositionUpdate, Vertical,
 };
 use schuler::Error;
 
@@ -274,16 +274,14 @@ impl<'a> Columns<'a> {
     }
 }
 
-/// Run `navigator` over `columns`, writing the state (11 numbers) and, if asked, the update
-/// means (6 numbers) of every completed update into the output rows, in order (the rows of
+/// Run `navigator` over `columns`, handing the state (11 numbers) and the update means (6
+/// numbers) of every completed update to `emit`, in order (the rows of
 /// [`Navigator::step_at`] and its variants, so the numbers equal the streaming ones).
 fn run_into(
     navigator: &mut Navigator,
     columns: &Columns<'_>,
-    states: &mut [f64],
-    mut means: Option<&mut [f64]>,
+    mut emit: impl FnMut(&[f64; 11], &[f64; 6]),
 ) -> schuler::Result<()> {
-    let mut written = 0;
     for k in 0..columns.len() {
         let t = columns.t[k][0];
         let dtheta = Vector3::from(columns.dtheta[k]);
@@ -295,16 +293,70 @@ fn run_into(
             (true, altitude) => navigator.step_counts_at(t, &dtheta, &dv, altitude),
         };
         if let Some(state) = result.map_err(|e| e.at(k))? {
-            states[11 * written..11 * written + 11].copy_from_slice(&state_to_array(&state));
-            if let Some(means) = means.as_deref_mut() {
-                let (w, f) = navigator.last_update_means();
-                means[6 * written..6 * written + 6]
-                    .copy_from_slice(&[w.x, w.y, w.z, f.x, f.y, f.z]);
-            }
-            written += 1;
+            let (w, f) = navigator.last_update_means();
+            emit(&state_to_array(&state), &[w.x, w.y, w.z, f.x, f.y, f.z]);
         }
     }
     Ok(())
+}
+
+/// Output rows per chunk handed from the page-touching thread to the navigating one.
+const CHUNK_ROWS: usize = 16_384;
+
+/// Outputs smaller than this many rows are written without a helper thread.
+const PREFAULT_MIN_ROWS: usize = 4 * CHUNK_ROWS;
+
+/// Write one number into every 4 KiB page of `chunk`, so the operating system maps (and zeroes)
+/// the fresh pages of a large numpy array here, on another core, instead of at the first write
+/// of the navigating thread (first-touch page faults cost about as much as the navigation
+/// itself at one output row per sample).
+fn touch_pages(chunk: &mut [f64]) {
+    for x in chunk.iter_mut().step_by(4096 / std::mem::size_of::<f64>()) {
+        *x = 0.0;
+    }
+}
+
+/// Navigate into `states` (and `means`, if any) with the pages touched ahead by a second thread.
+fn run_prefaulted(
+    navigator: &mut Navigator,
+    columns: &Columns<'_>,
+    states: &mut [f64],
+    means: Option<&mut [f64]>,
+) -> schuler::Result<()> {
+    type Chunk<'a> = (&'a mut [f64], Option<&'a mut [f64]>);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Chunk<'_>>(4);
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            let mut means_chunks = means.map(|m| m.chunks_mut(6 * CHUNK_ROWS));
+            for s in states.chunks_mut(11 * CHUNK_ROWS) {
+                touch_pages(s);
+                let mut m = means_chunks.as_mut().and_then(Iterator::next);
+                if let Some(m) = m.as_deref_mut() {
+                    touch_pages(m);
+                }
+                if tx.send((s, m)).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut current: Option<Chunk<'_>> = None;
+        let mut row = 0;
+        let result = run_into(navigator, columns, |state, mean| {
+            if current.as_ref().is_none_or(|(s, _)| row == s.len() / 11) {
+                current = rx.recv().ok();
+                row = 0;
+            }
+            if let Some((s, m)) = current.as_mut() {
+                s[11 * row..11 * row + 11].copy_from_slice(state);
+                if let Some(m) = m.as_deref_mut() {
+                    m[6 * row..6 * row + 6].copy_from_slice(mean);
+                }
+            }
+            row += 1;
+        });
+        drop(rx); // the toucher stops at its next send
+        result
+    })
 }
 
 /// Navigate `columns` into fresh numpy arrays (GIL released while navigating).
@@ -313,10 +365,34 @@ fn navigate_into_arrays<'py>(
     navigator: &mut Navigator,
     columns: &Columns<'_>,
     with_means: bool,
+    out: Option<StatesAndMeans<'py>>,
 ) -> PyResult<StatesAndMeans<'py>> {
     let updates = navigator.updates_after(columns.len());
-    let states = PyArray2::<f64>::zeros(py, [updates, 11], false);
-    let means = PyArray2::<f64>::zeros(py, [if with_means { updates } else { 0 }, 6], false);
+    let mean_rows = if with_means { updates } else { 0 };
+    let reused = out.is_some();
+    let (states, means) = match out {
+        Some((states, means)) => {
+            for (arg, array, rows, cols) in [
+                ("out[0]", &states, updates, 11),
+                ("out[1]", &means, mean_rows, 6),
+            ] {
+                let shape = array.shape();
+                if shape[0] < rows || shape[1] != cols {
+                    let e = Error::Shape {
+                        arg,
+                        expected: format!("at least ({rows}, {cols}), C-contiguous float64"),
+                        found: format!("{shape:?}"),
+                    };
+                    return Err(to_py(py, &e));
+                }
+            }
+            (states, means)
+        }
+        None => (
+            PyArray2::<f64>::zeros(py, [updates, 11], false),
+            PyArray2::<f64>::zeros(py, [mean_rows, 6], false),
+        ),
+    };
     {
         let mut states_rw = states.readwrite();
         let mut means_rw = means.readwrite();
@@ -326,9 +402,21 @@ fn navigate_into_arrays<'py>(
         let m = means_rw
             .as_slice_mut()
             .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        let m = with_means.then_some(m);
-        py.detach(|| run_into(navigator, columns, s, m))
-            .map_err(|e| to_py(py, &e))?;
+        let mut m = with_means.then_some(m);
+        py.detach(|| {
+            if !reused && updates >= PREFAULT_MIN_ROWS {
+                return run_prefaulted(navigator, columns, s, m);
+            }
+            let mut written = 0;
+            run_into(navigator, columns, |state, mean| {
+                s[11 * written..11 * written + 11].copy_from_slice(state);
+                if let Some(m) = m.as_deref_mut() {
+                    m[6 * written..6 * written + 6].copy_from_slice(mean);
+                }
+                written += 1;
+            })
+        })
+        .map_err(|e| to_py(py, &e))?;
     }
     Ok((states, means))
 }
@@ -343,9 +431,12 @@ fn array<'py>(py: Python<'py>, cols: usize, flat: Vec<f64>) -> PyResult<Bound<'p
 /// Navigate a whole series in one call: samples `(n, 3)` stamped `t` `(n, 1)` (end of each
 /// interval) from `initial` (11 numbers); `altitude` `(n, 1)` for a damped channel with an
 /// external reference; `counts=True` when the columns are pulse counts (the calibration holds
-/// the quanta). Returns `(states (m, 11), means (m, 6))`, one row per update.
+/// the quanta). Returns `(states (m, 11), means (m, 6))`, one row per update; with `out`, those
+/// two arrays (at least that many rows; the first `m` are written): reused buffers skip the
+/// operating system's zeroing of fresh pages, which costs about as much as the navigation at
+/// one output row per sample.
 #[pyfunction]
-#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false, means=true))]
+#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false, means=true, out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_ned<'py>(
     py: Python<'py>,
@@ -358,13 +449,14 @@ pub fn navigate_ned<'py>(
     altitude: Option<PyReadonlyArray2<'_, f64>>,
     counts: bool,
     means: bool,
+    out: Option<StatesAndMeans<'py>>,
 ) -> PyResult<StatesAndMeans<'py>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
     let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
     let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
         .map_err(|e| to_py(py, &e))?;
-    navigate_into_arrays(py, &mut navigator, &columns, means)
+    navigate_into_arrays(py, &mut navigator, &columns, means, out)
 }
 
 /// Navigation and guidance parameters of a solution: `states (m, 11)`, `means (m, 6)` (from
@@ -461,7 +553,7 @@ impl NavigatorCore {
         counts: bool,
     ) -> PyResult<StatesAndMeans<'py>> {
         let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
-        navigate_into_arrays(py, &mut self.navigator, &columns, true)
+        navigate_into_arrays(py, &mut self.navigator, &columns, true, None)
     }
 
     /// The state after the last completed update (11 numbers).

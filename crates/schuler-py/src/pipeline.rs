@@ -15,8 +15,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use schuler::navigation::{
-    Guidance, NavState, Navigator, ParameterUnit, Route, Waypoint, PARAMETER_COLUMNS,
-    PARAMETER_COUNT, PARAMETER_UNITS,
+    Guidance, NavState, Navigator, ParameterUnit, RateIncrements, RateModel, Route, Waypoint,
+    PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
 };
 use schuler_io::{
     AxisConvention, ImuBlock, ImuFormat, ImuKind, ImuReader, MagnitudeCheck, NavRow, NavWriter,
@@ -28,43 +28,6 @@ use crate::navigation::{compensation_from_dict, config_from_dict, state_from_arr
 
 /// Rows per block.
 const DEFAULT_BLOCK_ROWS: usize = 65_536;
-
-/// Increments from rates. Sampled rates (the rate at each time stamp, `mean = false`):
-/// `Δθ_k = ½ (ω_{k-1} + ω_k)(t_k - t_{k-1})`, likewise `Δv`, the exact integrals of rates linear
-/// in time over each interval; the first interval after the initial time `t0` starts at `t0`,
-/// and without a sample at or before `t0` it takes `ω_1 (t_1 - t_0)`. Mean rates (the average
-/// over the interval ending at the stamp, `mean = true`, as `schuler simulate --rates` writes):
-/// `Δθ_k = ω_k (t_k - t_{k-1})`, exact.
-#[derive(Default)]
-struct RateIntegrator {
-    previous: Option<(Vector3<f64>, Vector3<f64>)>,
-    t_previous: f64,
-    mean: bool,
-}
-
-impl RateIntegrator {
-    fn skip(&mut self, t: f64, omega: Vector3<f64>, f: Vector3<f64>) {
-        self.previous = Some((omega, f));
-        self.t_previous = t;
-    }
-
-    fn increments(
-        &mut self,
-        t0: f64,
-        t: f64,
-        omega: Vector3<f64>,
-        f: Vector3<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        let dt = t - self.t_previous.max(t0);
-        if self.mean {
-            self.skip(t, omega, f);
-            return (omega * dt, f * dt);
-        }
-        let (omega_prev, f_prev) = self.previous.unwrap_or((omega, f));
-        self.skip(t, omega, f);
-        ((omega_prev + omega) * (0.5 * dt), (f_prev + f) * (0.5 * dt))
-    }
-}
 
 fn nav_row(s: &NavState) -> NavRow {
     let (heading, pitch, roll) = s.heading_pitch_roll();
@@ -198,11 +161,7 @@ pub fn navigate_file<'py>(
         navigator,
         guidance,
         altitude,
-        rates: RateIntegrator {
-            t_previous: f64::NEG_INFINITY,
-            mean: rate_model(read)?,
-            ..RateIntegrator::default()
-        },
+        rates: RateIncrements::new(rate_model(read)?, initial.t),
         kind,
         t0: initial.t,
         skipped: 0,
@@ -455,7 +414,7 @@ struct Stage {
     navigator: Navigator,
     guidance: Option<Guidance>,
     altitude: Option<AltitudeSeries>,
-    rates: RateIntegrator,
+    rates: RateIncrements,
     kind: ImuKind,
     t0: f64,
     skipped: usize,
@@ -471,12 +430,12 @@ impl Stage {
             if t <= self.t0 {
                 self.skipped += 1;
                 if self.kind == ImuKind::Rates {
-                    self.rates.skip(t, gyro, accel);
+                    self.rates.observe(t, &gyro, &accel);
                 }
                 continue;
             }
             let (dtheta, dv) = match self.kind {
-                ImuKind::Rates => self.rates.increments(self.t0, t, gyro, accel),
+                ImuKind::Rates => self.rates.increments(t, &gyro, &accel),
                 _ => (gyro, accel),
             };
             let result = match self.altitude.as_mut() {
@@ -542,19 +501,19 @@ fn state_of_row(row: &NavRow) -> NavState {
     }
 }
 
-/// Whether rates are means over each interval (`read["rate_model"] == "mean"`) rather than
-/// samples at the time stamps (`"sampled"`, the default).
-fn rate_model(read: Option<&Bound<'_, PyDict>>) -> PyResult<bool> {
+/// How rates become increments (`read["rate_model"]`: `"sampled"`, the default, or `"mean"`;
+/// [`schuler::navigation::rates`]).
+fn rate_model(read: Option<&Bound<'_, PyDict>>) -> PyResult<RateModel> {
     let Some(v) = read
         .map(|d| d.get_item("rate_model"))
         .transpose()?
         .flatten()
     else {
-        return Ok(false);
+        return Ok(RateModel::Sampled);
     };
     match v.extract::<String>()?.as_str() {
-        "sampled" => Ok(false),
-        "mean" => Ok(true),
+        "sampled" => Ok(RateModel::Sampled),
+        "mean" => Ok(RateModel::Mean),
         other => Err(PyValueError::new_err(format!(
             "rate_model: unknown {other:?}; use \"sampled\" (rate at each time stamp) or \"mean\" \
              (average over the interval ending there)"

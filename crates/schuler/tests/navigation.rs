@@ -15,8 +15,8 @@ use schuler::attitude::Coning;
 use schuler::earth::{normal_gravity, omega_en_n, omega_ie_n, Gravity, WGS84};
 use schuler::navigation::{
     navigate, vertical_gradient, Algorithm, AltitudeReference, Calibration, Compensation,
-    EarthTerms, ImuSeries, InputKind, NavConfig, NavState, Navigator, PositionUpdate, Vertical,
-    MAX_LATITUDE,
+    EarthTerms, ImuSeries, InputKind, NavConfig, NavState, Navigator, PositionUpdate,
+    RateIncrements, RateModel, Vertical, MAX_LATITUDE,
 };
 use schuler::rotation::{attitude_matrix, dcm_from_quat, quat_from_dcm};
 use schuler::sim::from_truth::TruthFit;
@@ -300,6 +300,59 @@ fn sine_motion_check(duration: f64) {
 #[test]
 fn navigation_sine_velocity_one_hour() {
     sine_motion_check(3600.0);
+}
+
+/// The same hour with rate input: the exact `omega_ib_b` and `f_b` at each 100 Hz stamp (and
+/// at t = 0), turned into increments by the trapezoidal rule (`RateModel::Sampled`), then
+/// navigated. pyins' test of the same scenario requires 10 m and 1e-4 deg with rate input
+/// (against 0.1 m and 1e-6 deg with increments). The motion is smooth (constant attitude,
+/// velocity periods of 50-100 s), so the trapezoidal rule loses almost nothing: measured
+/// 5.5e-5 m and 9e-10 deg with the defaults, which meet the increment bounds, and 1.8e-2 m,
+/// 2.9e-7 deg with the C loop's first-order settings (held to pyins' rate bounds).
+#[test]
+fn navigation_sine_velocity_one_hour_from_rates() {
+    let motion = SineMotion::new(100.0, 3600.0);
+    let initial = motion.truth();
+    let y0 = Vector3::new(initial.lat, initial.lon, initial.h);
+    let (omega0, f0) = motion.sensors(0.0, &y0);
+    let samples: Vec<_> = motion.collect();
+    for (label, cfg) in [
+        (
+            "default (optimal 2-sample, midpoint, C_e^n)",
+            NavConfig::default(),
+        ),
+        (
+            "C-loop settings (previous, start, lat/lon)",
+            NavConfig::c_reference(),
+        ),
+    ] {
+        let mut rates = RateIncrements::new(RateModel::Sampled, initial.t);
+        rates.observe(initial.t, &omega0, &f0);
+        let from_rates = samples.iter().map(|(s, truth)| {
+            let (dtheta, dv) = rates.increments(s.t, &s.omega_ib_b, &s.f_b);
+            let sample = ExactSample {
+                delta_theta_b: dtheta,
+                delta_v_b: dv,
+                ..*s
+            };
+            (sample, *truth)
+        });
+        let e = fly(initial, from_rates, cfg);
+        println!(
+            "{} | horizontal {:.2e} m",
+            e.line(&format!(
+                "sine velocity 3600 s from sampled rates, 100 Hz, {label}"
+            )),
+            e.horizontal
+        );
+        let (horizontal, attitude_deg) = if label.starts_with("C-loop") {
+            (10.0, 1e-4)
+        } else {
+            (0.1, 1e-6)
+        };
+        assert!(e.horizontal < horizontal, "{label}: {e:?}");
+        assert!(e.attitude_deg < attitude_deg, "{label}: {e:?}");
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -115,6 +115,13 @@
 //! | 1 h sine velocity (mean `[5, -3, 0.2]` m/s, amplitude 1 m/s), 100 Hz, defaults | horizontal 5.3e-5 m, D 1.2e-3 m | 2.1e-6 m/s | 7.8e-10 deg |
 //! | Groves Profile_1 via [`crate::sim::from_truth::TruthFit`], 100 Hz, one sample plus previous, midpoint | 7.6e-5 m | 4.6e-6 m/s | 9.1e-7 deg |
 //! | 10 min of turns, climbs and accelerations, 200 Hz, defaults | 4.6e-5 m | 5.0e-8 m/s | 1.9e-9 deg |
+//! | Groves Profile_2/3/4 (car, aircraft, boat) through their printed positions, defaults | 3.9e-2 / 0.35 / 3.0e-2 m | 7.9e-4 / 1.2e-3 / 3.5e-4 m/s | 3.9e-7 / 3.1e-7 / 2.4e-7 deg |
+//! | PSINS `trj_transfer.mat` (its own generator and gravity) | 3.1e-5 m horizontal, 7.0e-3 m vertical | 9e-5 m/s | 4e-8 deg |
+//!
+//! The Groves rows are at least as good as pyins' round trips of the same profiles (5.4e-2 /
+//! 0.43 / 0.24 m; `tests/navigation_data.rs`, which also runs the PSINS laser-gyro recording
+//! against the Schuler error predicted from its alignment; user-level summary in
+//! `docs/navigation.md`).
 //!
 //! **Choosing the algorithm.** The multi-sample algorithms assume that the motion is slow
 //! compared with the update rate. Groves' Profile_1 is a car whose printed attitude jitters
@@ -142,6 +149,7 @@ pub mod guidance;
 mod local_level;
 mod navigator;
 pub mod parameters;
+pub mod rates;
 mod state;
 pub mod vertical;
 
@@ -159,5 +167,6 @@ pub use parameters::{
     ControlParameters, MotionParameters, NavParameters, ParameterUnit, MAX_EULER_RATE_PITCH,
     MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
 };
+pub use rates::{RateIncrements, RateModel};
 pub use state::{NavState, MAX_LATITUDE};
 pub use vertical::{vertical_gradient, DampingGains};
