@@ -17,7 +17,8 @@
 //! heading north, 30 deg N, 114 deg E, 20 m, at rest) one sample interval before the file's
 //! first time stamp; and (`c_reference_run`) `Navigator::run` with (a) into a newly allocated
 //! `Vec` of every state, the allocation timed too (the Rust side of what a batch call that
-//! returns every state must do). It prints one line per pass and one per configuration, of the
+//! returns every state must do), and (`c_reference_reused`) the same into a buffer allocated
+//! once and reused (what a batch call into reused output arrays does). It prints one line per pass and one per configuration, of the
 //! form `schuler-bench config=c_reference pass=median samples=N seconds=S rate=R h_end=H`.
 
 use std::hint::black_box;
@@ -103,9 +104,12 @@ fn file_mode(path: &str) {
         ("c_reference", NavConfig::c_reference()),
         ("default", NavConfig::default()),
         ("c_reference_run", NavConfig::c_reference()),
+        ("c_reference_reused", NavConfig::c_reference()),
     ];
     let mut seconds = vec![Vec::with_capacity(reps); configs.len()];
-    let mut h_end = [0.0; 3];
+    let mut h_end = [0.0; 4];
+    // Every state into a buffer allocated (and touched) once, reused from pass to pass.
+    let mut reused = vec![initial; n];
     for pass in 0..reps {
         for (i, (name, config)) in configs.iter().enumerate() {
             let mut nav = Navigator::new(initial, *config, Compensation::none()).unwrap();
@@ -115,6 +119,10 @@ fn file_mode(path: &str) {
                 let input = ImuSeries::new(&t, &dtheta, &dv);
                 black_box(nav.run(&input, &mut out).unwrap());
                 black_box(&out);
+            } else if *name == "c_reference_reused" {
+                let input = ImuSeries::new(&t, &dtheta, &dv);
+                black_box(nav.run(&input, &mut reused).unwrap());
+                black_box(&reused);
             } else {
                 for k in 0..n {
                     black_box(
