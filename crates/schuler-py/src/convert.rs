@@ -132,6 +132,27 @@ pub fn vector_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// [`schuler::Error::Invalid`] naming `arg` for the first key of `d` not in `allowed` (a
+/// configuration dict built by the Python layer from user input).
+pub fn unknown_keys(
+    py: Python<'_>,
+    arg: &'static str,
+    d: &Bound<'_, PyDict>,
+    allowed: &[&str],
+) -> PyResult<()> {
+    for key in d.keys() {
+        let key: String = key.extract()?;
+        if !allowed.contains(&key.as_str()) {
+            let e = schuler::Error::invalid(
+                arg,
+                format!("unknown field {key:?}; allowed: {}", allowed.join(", ")),
+            );
+            return Err(to_py(py, &e));
+        }
+    }
+    Ok(())
+}
+
 /// The 3-vector under `key` of a dict, if present.
 pub fn get_vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vector3<f64>>> {
     match d.get_item(key)? {

@@ -19,7 +19,7 @@ use schuler::navigation::{
 };
 use schuler::Error;
 
-use crate::convert::{get_mat3, get_vec3, rows};
+use crate::convert::{get_mat3, get_vec3, rows, unknown_keys};
 use crate::errors::to_py;
 
 /// `(states (m, 11), means (m, 6))`, one row per update.
@@ -50,25 +50,6 @@ const CALIBRATION_KEYS: [&str; 8] = [
     "gyro_quantum",
     "accel_quantum",
 ];
-
-fn unknown_keys(
-    py: Python<'_>,
-    arg: &'static str,
-    d: &Bound<'_, PyDict>,
-    allowed: &[&str],
-) -> PyResult<()> {
-    for key in d.keys() {
-        let key: String = key.extract()?;
-        if !allowed.contains(&key.as_str()) {
-            let e = Error::invalid(
-                arg,
-                format!("unknown field {key:?}; allowed: {}", allowed.join(", ")),
-            );
-            return Err(to_py(py, &e));
-        }
-    }
-    Ok(())
-}
 
 fn get<'py, T>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<T>>
 where

@@ -11,10 +11,9 @@ use schuler::sim::from_truth::TruthFit;
 use schuler::sim::sensors::{self, ImuErrorModel, ImuSimulator, TriadErrors};
 use schuler::sim::trajectory::{ImuGenerator, InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
-use schuler::Error;
 
 use crate::convert::rows;
-use crate::convert::{get_mat3, get_vec3};
+use crate::convert::{get_mat3, get_vec3, unknown_keys};
 use crate::errors::to_py;
 
 type Record = (String, Vec<(String, f64)>);
@@ -438,16 +437,7 @@ fn triad_from_dict(
     name: &'static str,
     d: &Bound<'_, PyDict>,
 ) -> PyResult<TriadErrors> {
-    for key in d.keys() {
-        let key: String = key.extract()?;
-        if !TRIAD_KEYS.contains(&key.as_str()) {
-            let e = Error::invalid(
-                name,
-                format!("unknown field {key:?}; allowed: {}", TRIAD_KEYS.join(", ")),
-            );
-            return Err(to_py(py, &e));
-        }
-    }
+    unknown_keys(py, name, d, &TRIAD_KEYS)?;
     let mut t = TriadErrors::ideal();
     if let Some(v) = get_vec3(d, "bias")? {
         t.bias = v;
@@ -489,16 +479,7 @@ const MODEL_KEYS: [&str; 7] = [
 /// A sensor error model from its dict form (SI units; missing fields are zero).
 fn model_from_dict(d: &Bound<'_, PyDict>) -> PyResult<ImuErrorModel> {
     let py = d.py();
-    for key in d.keys() {
-        let key: String = key.extract()?;
-        if !MODEL_KEYS.contains(&key.as_str()) {
-            let e = Error::invalid(
-                "errors",
-                format!("unknown field {key:?}; allowed: {}", MODEL_KEYS.join(", ")),
-            );
-            return Err(to_py(py, &e));
-        }
-    }
+    unknown_keys(py, "errors", d, &MODEL_KEYS)?;
     let mut m = ImuErrorModel::ideal();
     if let Some(g) = d.get_item("gyro")? {
         m.gyro = triad_from_dict(py, "gyro", g.cast::<PyDict>()?)?;

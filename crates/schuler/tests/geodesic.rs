@@ -6,12 +6,16 @@
 //! Run with `cargo test -p schuler --release --test geodesic -- --nocapture` to see the
 //! measured errors.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+mod common;
+
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use schuler::earth::{
     geodesic_direct, geodesic_inverse, try_geodesic_direct, try_geodesic_inverse, Ellipsoid, WGS84,
 };
 use schuler::Error;
+
+use common::{angle_diff, meridian_arc};
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
@@ -29,31 +33,6 @@ fn dms(d: f64, m: f64, s: f64) -> f64 {
 
 fn arcsec(x: f64) -> f64 {
     x.to_degrees() * 3600.0
-}
-
-/// Difference of two angles wrapped into `(-pi, pi]`.
-fn angle_diff(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(TAU);
-    if d > PI {
-        d - TAU
-    } else {
-        d
-    }
-}
-
-/// Meridian arc from the equator to `lat` \[rad\] by Helmert's series in the third flattening
-/// `n = f/(2 - f)` to `n⁴` (F. R. Helmert, *Die mathematischen und physikalischen Theorieen
-/// der höheren Geodäsie*, vol. 1, 1880; truncation below 1e-7 m for the Earth):
-/// `M = a/(1+n) [(1 + n²/4 + n⁴/64) φ - 3/2 (n - n³/8) sin 2φ + 15/16 (n² - n⁴/4) sin 4φ
-///  - 35/48 n³ sin 6φ + 315/512 n⁴ sin 8φ]`.
-fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
-    let n = e.f / (2.0 - e.f);
-    let (n2, n3, n4) = (n * n, n * n * n, n * n * n * n);
-    e.a / (1.0 + n)
-        * ((1.0 + n2 / 4.0 + n4 / 64.0) * lat - 1.5 * (n - n3 / 8.0) * (2.0 * lat).sin()
-            + 15.0 / 16.0 * (n2 - n4 / 4.0) * (4.0 * lat).sin()
-            - 35.0 / 48.0 * n3 * (6.0 * lat).sin()
-            + 315.0 / 512.0 * n4 * (8.0 * lat).sin())
 }
 
 const BESSEL: Ellipsoid = Ellipsoid {

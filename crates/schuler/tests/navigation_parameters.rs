@@ -8,13 +8,13 @@
 //! Run with `cargo test -p schuler --release --test navigation_parameters -- --nocapture` to
 //! see the measured errors.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+mod common;
+
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::time::Instant;
 
 use nalgebra::{Quaternion, Vector3};
-use schuler::earth::{
-    geodesic_direct, geodesic_inverse, normal_gravity, omega_ie_n, Ellipsoid, WGS84,
-};
+use schuler::earth::{geodesic_direct, geodesic_inverse, normal_gravity, omega_ie_n, WGS84};
 use schuler::navigation::{
     Compensation, ControlParameters, Guidance, MotionParameters, NavConfig, NavState, Navigator,
     ParameterUnit, Route, Waypoint, MAX_EULER_RATE_PITCH, MIN_TRACK_SPEED, PARAMETER_COLUMNS,
@@ -25,18 +25,10 @@ use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
 use schuler::sim::TruthState;
 use schuler::Error;
 
+use common::{angle_diff, meridian_arc};
+
 fn deg(x: f64) -> f64 {
     x.to_radians()
-}
-
-/// Difference of two angles wrapped into `(-pi, pi]`.
-fn angle_diff(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(TAU);
-    if d > PI {
-        d - TAU
-    } else {
-        d
-    }
 }
 
 fn state(lat: f64, lon: f64, h: f64, v_n: Vector3<f64>, heading: f64, pitch: f64) -> NavState {
@@ -48,22 +40,6 @@ fn state(lat: f64, lon: f64, h: f64, v_n: Vector3<f64>, heading: f64, pitch: f64
         v_n,
         q_nb: quat_from_dcm(&attitude_matrix(heading, pitch, 0.0).transpose()),
     }
-}
-
-/// Meridian arc from the equator to `lat` \[rad\] (the oracle `tests/geodesic.rs` checks the
-/// geodesics against) by Helmert's series in the third flattening `n = f/(2 - f)` to `n⁴`
-/// (F. R. Helmert, *Die mathematischen und physikalischen Theorieen der höheren Geodäsie*,
-/// vol. 1, 1880; truncation below 1e-7 m for the Earth):
-/// `M = a/(1+n) [(1 + n²/4 + n⁴/64) φ - 3/2 (n - n³/8) sin 2φ + 15/16 (n² - n⁴/4) sin 4φ
-///  - 35/48 n³ sin 6φ + 315/512 n⁴ sin 8φ]`.
-fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
-    let n = e.f / (2.0 - e.f);
-    let (n2, n3, n4) = (n * n, n * n * n, n * n * n * n);
-    e.a / (1.0 + n)
-        * ((1.0 + n2 / 4.0 + n4 / 64.0) * lat - 1.5 * (n - n3 / 8.0) * (2.0 * lat).sin()
-            + 15.0 / 16.0 * (n2 - n4 / 4.0) * (4.0 * lat).sin()
-            - 35.0 / 48.0 * n3 * (6.0 * lat).sin()
-            + 315.0 / 512.0 * n4 * (8.0 * lat).sin())
 }
 
 // ---------------------------------------------------------------------------------------------

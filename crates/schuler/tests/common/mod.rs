@@ -11,13 +11,39 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use nalgebra::{Quaternion, Vector3};
-use schuler::earth::WGS84;
+use schuler::earth::{Ellipsoid, WGS84};
 use schuler::navigation::NavState;
 use schuler::rotation::{
     attitude_matrix, quat_conjugate, quat_from_dcm, quat_multiply, rotvec_from_quat,
 };
 use schuler::sim::from_truth::TruthFit;
 use schuler::sim::TruthState;
+
+/// Difference of two angles wrapped into `(-pi, pi]`.
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(2.0 * PI);
+    if d > PI {
+        d - 2.0 * PI
+    } else {
+        d
+    }
+}
+
+/// Meridian arc from the equator to `lat` \[rad\] by Helmert's series in the third flattening
+/// `n = f/(2 - f)` to `n⁴` (F. R. Helmert, *Die mathematischen und physikalischen Theorieen
+/// der höheren Geodäsie*, vol. 1, 1880; truncation below 1e-7 m for the Earth), the oracle the
+/// geodesics are checked against:
+/// `M = a/(1+n) [(1 + n²/4 + n⁴/64) φ - 3/2 (n - n³/8) sin 2φ + 15/16 (n² - n⁴/4) sin 4φ
+///  - 35/48 n³ sin 6φ + 315/512 n⁴ sin 8φ]`.
+pub fn meridian_arc(e: &Ellipsoid, lat: f64) -> f64 {
+    let n = e.f / (2.0 - e.f);
+    let (n2, n3, n4) = (n * n, n * n * n, n * n * n * n);
+    e.a / (1.0 + n)
+        * ((1.0 + n2 / 4.0 + n4 / 64.0) * lat - 1.5 * (n - n3 / 8.0) * (2.0 * lat).sin()
+            + 15.0 / 16.0 * (n2 - n4 / 4.0) * (4.0 * lat).sin()
+            - 35.0 / 48.0 * n3 * (6.0 * lat).sin()
+            + 315.0 / 512.0 * n4 * (8.0 * lat).sin())
+}
 
 /// The file `relative` under `../shared/data` (beside the project checkout), or `None` with a
 /// `SKIPPED` message on stderr when it is absent.
