@@ -177,13 +177,6 @@ def _navigate(args: argparse.Namespace) -> int:
     from .navconfig import ConfigError, RunConfig, load_config, load_initial
     from .progress import Progress
 
-    if args.mechanization != "local-level":
-        print(
-            f"schuler navigate: --mechanization {args.mechanization} is not implemented yet; "
-            "the geographic-frame (local-level) navigator is",
-            file=sys.stderr,
-        )
-        return 2
     try:
         run = load_config(args.config) if args.config else RunConfig()
         initial = load_initial(args.init) if args.init else run.initial
@@ -193,6 +186,7 @@ def _navigate(args: argparse.Namespace) -> int:
     options = {
         name: getattr(args, name)
         for name in (
+            "mechanization",
             "coning",
             "samples",
             "earth_terms",
@@ -416,7 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
     nav.add_argument(
         "--mechanization",
         choices=["local-level", "wander-azimuth", "inertial", "esg"],
-        default="local-level",
+        default=None,
+        help="the navigation frame (default local-level: geographic, NED)",
     )
     nav.add_argument(
         "--coning", choices=["optimal", "polynomial", "previous", "none", "two-speed"], default=None

@@ -261,7 +261,7 @@ def calibration_from_table(table: dict[str, Any], where: str) -> Calibration:
     return Calibration(**values)
 
 
-_NAVIGATION = ["coning", "samples", "earth_terms", "position", "gravity"]
+_NAVIGATION = ["mechanization", "coning", "samples", "earth_terms", "position", "gravity"]
 _VERTICAL = ["mode", "hold_height", "time_constant", "reference_height"]
 _INPUT = ["format", "axes"]
 

@@ -41,6 +41,9 @@ ZERO_MATRIX: Matrix = (ZERO, ZERO, ZERO)
 class Config:
     """The navigator's choices (the defaults are the accurate ones).
 
+    ``mechanization``: the navigation frame; ``"local-level"`` (geographic, NED) today, the
+    wander-azimuth, inertial and ESG navigators of the seed as they land (the core lists what it
+    has when asked for another).
     ``coning``: ``"optimal"`` (default), ``"polynomial"``, ``"none"``, ``"previous"`` (one
     sample plus the previous one; needs ``samples=1``) or ``"two-speed"``; ``samples`` per
     update (1 to 6). ``earth_terms``: ``"midpoint"`` or ``"start"`` of the update interval.
@@ -51,6 +54,7 @@ class Config:
     None, on an external altitude series such as a barometer).
     """
 
+    mechanization: Literal["local-level", "wander-azimuth", "inertial", "esg"] = "local-level"
     coning: Literal["optimal", "polynomial", "previous", "none", "two-speed"] = "optimal"
     samples: int = 2
     earth_terms: Literal["midpoint", "start"] = "midpoint"

@@ -14,8 +14,8 @@ use pyo3::types::PyDict;
 use schuler::attitude::Coning;
 use schuler::earth::Gravity;
 use schuler::navigation::{
-    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms, NavConfig, NavState,
-    Navigator, PositionUpdate, Vertical,
+    Algorithm, AltitudeReference, Calibration, Compensation, EarthTerms, Mechanization, NavConfig,
+    NavState, Navigator, PositionUpdate, Vertical,
 };
 use schuler::Error;
 
@@ -26,7 +26,8 @@ use crate::errors::to_py;
 type StatesAndMeans<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// Keys of the configuration dict.
-const CONFIG_KEYS: [&str; 10] = [
+const CONFIG_KEYS: [&str; 11] = [
+    "mechanization",
     "coning",
     "samples",
     "earth_terms",
@@ -144,7 +145,9 @@ pub fn config_from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<NavCo
             )))
         }
     };
+    let mechanization: String = get(d, "mechanization")?.unwrap_or_else(|| "local-level".into());
     let config = NavConfig {
+        mechanization: mechanization.parse::<Mechanization>().map_err(err)?,
         algorithm,
         earth_terms,
         position,

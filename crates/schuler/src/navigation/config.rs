@@ -192,9 +192,63 @@ impl Vertical {
     }
 }
 
+/// The navigation frame the mechanization works in (seed: 捷联式惯导系统的程序编排, the four
+/// navigators). Every one takes the same increments and gives the same [`super::NavState`]
+/// (geodetic position, NED velocity, `q_nb`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mechanization {
+    /// The geographic frame, NED (seed: 用地理坐标系的捷联式惯导系统); singular at the
+    /// poles ([`super::MAX_LATITUDE`]).
+    #[default]
+    LocalLevel,
+}
+
+impl Mechanization {
+    /// Every mechanization, in the order of the seed.
+    pub const ALL: [Mechanization; 1] = [Mechanization::LocalLevel];
+
+    /// Lower-case name, as on the command line: `"local-level"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mechanization::LocalLevel => "local-level",
+        }
+    }
+}
+
+impl fmt::Display for Mechanization {
+    /// Writes [`Mechanization::name`].
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Mechanization {
+    type Err = Error;
+
+    /// Parse a [`Mechanization::name`] (case-insensitive); anything else is [`Error::Invalid`]
+    /// naming `"mechanization"`.
+    fn from_str(s: &str) -> Result<Self> {
+        Mechanization::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| {
+                let names: Vec<&str> = Mechanization::ALL.iter().map(|m| m.name()).collect();
+                Error::invalid(
+                    "mechanization",
+                    format!(
+                        "unknown mechanization {s:?}; expected one of {}",
+                        names.join(", ")
+                    ),
+                )
+            })
+    }
+}
+
 /// Everything that configures a [`super::Navigator`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NavConfig {
+    /// The navigation frame (default: the geographic frame, NED).
+    pub mechanization: Mechanization,
     /// The body-increment algorithm (default: the optimal two-sample rotation vector).
     pub algorithm: Algorithm,
     /// Where the Earth terms are evaluated (default: the middle of the interval).
@@ -213,6 +267,7 @@ impl NavConfig {
     /// latitude and longitude directly, free vertical channel, WGS-84 normal gravity.
     pub fn c_reference() -> Self {
         NavConfig {
+            mechanization: Mechanization::LocalLevel,
             algorithm: Algorithm::RotationVector {
                 coning: Coning::Previous,
                 samples: 1,

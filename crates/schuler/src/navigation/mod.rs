@@ -155,7 +155,9 @@ pub mod vertical;
 
 pub use batch::{navigate, ImuSeries, InputKind};
 pub use compensation::{Calibration, Compensation, MAX_MISALIGNMENT, MAX_SCALE_FACTOR_ERROR};
-pub use config::{Algorithm, AltitudeReference, EarthTerms, NavConfig, PositionUpdate, Vertical};
+pub use config::{
+    Algorithm, AltitudeReference, EarthTerms, Mechanization, NavConfig, PositionUpdate, Vertical,
+};
 pub use navigator::Navigator;
 // The geodesics live in `crate::earth`; re-exported here, where they were first.
 pub use crate::earth::{

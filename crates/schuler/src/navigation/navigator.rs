@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::body::BodyAccumulator;
 use super::compensation::Compensation;
-use super::config::{AltitudeReference, NavConfig, PositionUpdate, Vertical};
+use super::config::{AltitudeReference, Mechanization, NavConfig, PositionUpdate, Vertical};
 use super::local_level::{LocalLevel, Settings};
 use super::state::NavState;
 use super::vertical::{vertical_gradient, DampingGains};
@@ -47,7 +47,7 @@ pub struct Navigator {
     settings: Settings,
     compensation: Compensation,
     body: BodyAccumulator,
-    mech: LocalLevel,
+    mech: Mech,
     /// Latest external altitude \[m\].
     altitude: Option<f64>,
     /// Time of the last completed update and of the last sample \[s\].
@@ -108,7 +108,7 @@ impl Navigator {
             },
             compensation,
             body: BodyAccumulator::new(&config.algorithm)?,
-            mech: LocalLevel::new(&initial, &config),
+            mech: Mech::new(&initial, &config),
             altitude: None,
             t_update: initial.t,
             t_sample: initial.t,
@@ -255,9 +255,11 @@ impl Navigator {
     /// The position matrix `C_e^n` (seed eq 4) of the current state: the propagated matrix with
     /// [`PositionUpdate::PositionMatrix`], else built from latitude and longitude.
     pub fn position_matrix(&self) -> Matrix3<f64> {
-        match self.settings.config.position {
-            PositionUpdate::PositionMatrix => self.mech.c_ne,
-            PositionUpdate::LatLon => position_matrix(self.mech.lat, self.mech.lon),
+        match &self.mech {
+            Mech::LocalLevel(m) => match self.settings.config.position {
+                PositionUpdate::PositionMatrix => m.c_ne,
+                PositionUpdate::LatLon => position_matrix(m.lat, m.lon),
+            },
         }
     }
 
@@ -265,7 +267,9 @@ impl Navigator {
     /// (0 for the other vertical modes): the estimate of the vertical accelerometer (or
     /// gravity) error, see [`super::vertical`].
     pub fn accel_correction(&self) -> f64 {
-        self.mech.accel_correction
+        match &self.mech {
+            Mech::LocalLevel(m) => m.accel_correction,
+        }
     }
 
     /// The mean body rate `ω_ib^b = α/T` \[rad/s\] and mean specific force `f^b = υ/T`
@@ -405,6 +409,40 @@ impl Navigator {
         self.t_sample = t_sample;
         self.altitude = altitude;
         Ok(result)
+    }
+}
+
+/// The mechanization of [`NavConfig::mechanization`]: one state per navigation frame, the same
+/// interface (`update` with the body increments of an update, `state` as a [`NavState`]).
+#[derive(Debug, Clone, Copy)]
+enum Mech {
+    LocalLevel(LocalLevel),
+}
+
+impl Mech {
+    fn new(initial: &NavState, config: &NavConfig) -> Self {
+        match config.mechanization {
+            Mechanization::LocalLevel => Mech::LocalLevel(LocalLevel::new(initial, config)),
+        }
+    }
+
+    #[inline]
+    fn update(
+        &mut self,
+        settings: &Settings,
+        body: &super::body::BodyUpdate,
+        altitude: Option<f64>,
+    ) -> Result<()> {
+        match self {
+            Mech::LocalLevel(m) => m.update(settings, body, altitude),
+        }
+    }
+
+    #[inline]
+    fn state(&self, t: f64) -> NavState {
+        match self {
+            Mech::LocalLevel(m) => m.state(t),
+        }
     }
 }
 
