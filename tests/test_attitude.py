@@ -217,3 +217,49 @@ def test_angles_after_every_update():
     assert np.abs(h - heading).max() < 1e-14
     assert np.abs(p - pitch).max() < 1e-14
     assert np.abs(r - roll).max() < 1e-14
+
+
+def test_double_vector_attitude_against_scipy_align_vectors(rng):
+    """Wahba's problem with two weighted, noisy vector pairs: the closed form equals scipy's
+    ``Rotation.align_vectors`` (Kabsch/SVD, an independent implementation) on 500 random cases,
+    and is exact for consistent data."""
+    from scipy.spatial.transform import Rotation
+
+    n = 500
+    c_ib = Rotation.random(n, random_state=1).as_matrix()
+    a_b = rng.normal(size=(n, 3))
+    b_b = rng.normal(size=(n, 3))
+    a_b /= np.linalg.norm(a_b, axis=1, keepdims=True)
+    b_b /= np.linalg.norm(b_b, axis=1, keepdims=True)
+    a_i = np.einsum("nij,nj->ni", c_ib, a_b)
+    b_i = np.einsum("nij,nj->ni", c_ib, b_b)
+    exact = attitude.from_vector_pairs(a_b, b_b, a_i, b_i)
+    assert np.abs(exact - c_ib).max() < 1e-12
+    # Noisy body vectors, unequal weights.
+    noisy_a = a_b + 1e-3 * rng.normal(size=(n, 3))
+    noisy_b = b_b + 3e-3 * rng.normal(size=(n, 3))
+    noisy_a /= np.linalg.norm(noisy_a, axis=1, keepdims=True)
+    noisy_b /= np.linalg.norm(noisy_b, axis=1, keepdims=True)
+    w_a, w_b = 1.0 / 1e-3**2, 1.0 / 3e-3**2
+    ours = attitude.from_vector_pairs(noisy_a, noisy_b, a_i, b_i, weights=(w_a, w_b))
+    worst = 0.0
+    for k in range(n):
+        ref, _ = Rotation.align_vectors(
+            np.stack([a_i[k], b_i[k]]), np.stack([noisy_a[k], noisy_b[k]]), weights=[w_a, w_b]
+        )
+        worst = max(worst, np.abs(ours[k] - ref.as_matrix()).max())
+    assert worst < 1e-10
+
+
+def test_double_vector_covariance_and_bad_pairs():
+    a_b, b_b = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    p = attitude.vector_pair_covariance(a_b, b_b, 1e-4, 1e-4)
+    # Orthogonal pair, equal noise: sigma^2 about each vector's own axis (only the other sees
+    # it), sigma^2 / 2 about their normal.
+    np.testing.assert_allclose(np.diag(p), [1e-8, 1e-8, 0.5e-8], rtol=1e-12)
+    with pytest.raises(errors.SchulerError) as info:
+        attitude.from_vector_pairs(a_b, a_b * 1.0 + [0.0, 1e-4, 0.0], a_b, b_b)
+    assert info.value.arg == "b_b"
+    with pytest.raises(errors.SchulerError) as info:
+        attitude.from_vector_pairs(a_b * 2.0, b_b, a_b, b_b)
+    assert info.value.arg == "a_b"

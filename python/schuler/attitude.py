@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._batch import FloatArray, as_rows, call, shape_error
+from ._batch import FloatArray, as_rows, call, shape_error, unstack
 
 MethodName = Literal["rotation-vector", "two-speed", "quaternion", "dcm"]
 ConingName = Literal["optimal", "polynomial", "previous", "none"]
@@ -238,6 +238,46 @@ def coning_pulse_events(
     return events[:, 0], events[:, 1].astype(np.int64), events[:, 2].astype(np.int64)
 
 
+def from_vector_pairs(
+    a_b: ArrayLike,
+    b_b: ArrayLike,
+    a_i: ArrayLike,
+    b_i: ArrayLike,
+    weights: tuple[ArrayLike, ArrayLike] = (1.0, 1.0),
+) -> FloatArray:
+    """The ``C_b^i`` ``(..., 3, 3)`` that best maps two body-frame unit vectors ``a_b``, ``b_b``
+    onto their reference directions ``a_i``, ``b_i`` (Wahba's least-squares problem; Markley's
+    closed form for two observations), with ``weights`` ``1/sigma^2`` for unequal noise. The
+    double-vector attitude of the electrostatic-gyro navigator. Raises naming the vector when
+    one is not unit or the pair is within 1 deg of parallel."""
+    parts = [np.asarray(x, dtype=np.float64) for x in (a_b, b_b, a_i, b_i)]
+    w = [np.asarray(x, dtype=np.float64) for x in weights]
+    for x, name in zip(parts, ("a_b", "b_b", "a_i", "b_i"), strict=True):
+        if x.shape[-1:] != (3,):
+            raise shape_error(name, x.shape, "(..., 3)")
+    batch = np.broadcast_shapes(*(x.shape[:-1] for x in parts), *(x.shape for x in w))
+    columns = [np.broadcast_to(x, (*batch, 3)).reshape(-1, 3) for x in parts]
+    columns += [np.broadcast_to(x, batch).reshape(-1, 1) for x in w]
+    rows = np.ascontiguousarray(np.hstack(columns))
+    return unstack(call(_core.double_vector_attitude, batch, rows), batch, (3, 3))
+
+
+def vector_pair_covariance(
+    a_b: ArrayLike, b_b: ArrayLike, sigma_a: ArrayLike, sigma_b: ArrayLike
+) -> FloatArray:
+    """The covariance [rad^2] ``(..., 3, 3)`` of :func:`from_vector_pairs`' attitude error (a
+    small rotation in body axes) when each body vector is turned by independent random rotations
+    of ``sigma_a``, ``sigma_b`` [rad] per axis and the weights are ``1/sigma^2``:
+    ``[sum (I - b b^T) / sigma^2]^-1`` (Shuster & Oh 1981)."""
+    parts = [np.asarray(x, dtype=np.float64) for x in (a_b, b_b)]
+    s = [np.asarray(x, dtype=np.float64) for x in (sigma_a, sigma_b)]
+    batch = np.broadcast_shapes(*(x.shape[:-1] for x in parts), *(x.shape for x in s))
+    columns = [np.broadcast_to(x, (*batch, 3)).reshape(-1, 3) for x in parts]
+    columns += [np.broadcast_to(x, batch).reshape(-1, 1) for x in s]
+    rows = np.ascontiguousarray(np.hstack(columns))
+    return unstack(call(_core.double_vector_covariance, batch, rows), batch, (3, 3))
+
+
 __all__ = [
     "ConingDrift",
     "angles",
@@ -247,9 +287,11 @@ __all__ = [
     "coning_increments",
     "coning_pulse_events",
     "extract_rates",
+    "from_vector_pairs",
     "integrate",
     "integrate_increments_rk",
     "integrate_pulses",
     "integrate_rates",
     "residual_coning_drift",
+    "vector_pair_covariance",
 ]

@@ -15,7 +15,7 @@ use schuler::attitude::{
 use schuler::sim::ConingMotion;
 use schuler::{Error, Result};
 
-use crate::convert::{quaternion, rows};
+use crate::convert::{matrix_row_major, quaternion, row_function, rows};
 use crate::errors::to_py;
 
 fn vectors(rows: &[[f64; 3]]) -> Vec<Vector3<f64>> {
@@ -337,9 +337,29 @@ pub fn pulse_events_from_increments<'py>(
     event_rows(py, &events)
 }
 
+row_function!(
+    /// Rows `(a_b, b_b, a_i, b_i, w_a, w_b)` (14 numbers) -> rows of the `C_b^i` that best maps
+    /// the two body-frame unit vectors onto their reference directions (Wahba's problem,
+    /// Markley's two-observation solution), row-major.
+    double_vector_attitude, "vectors", [14] -> [9], |r| {
+        let v = |k: usize| Vector3::new(r[k], r[k + 1], r[k + 2]);
+        Ok(matrix_row_major(&att::double_vector_attitude(&v(0), &v(3), &v(6), &v(9), r[12], r[13])?))
+    }
+);
+row_function!(
+    /// Rows `(a_b, b_b, sigma_a, sigma_b)` (8 numbers) -> rows of the attitude-error covariance
+    /// of [`double_vector_attitude`] [rad^2], body axes, row-major.
+    double_vector_covariance, "vectors", [8] -> [9], |r| {
+        let v = |k: usize| Vector3::new(r[k], r[k + 1], r[k + 2]);
+        Ok(matrix_row_major(&att::double_vector_covariance(&v(0), &v(3), r[6], r[7])?))
+    }
+);
+
 /// Register the functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate_increments, m)?)?;
+    m.add_function(wrap_pyfunction!(double_vector_attitude, m)?)?;
+    m.add_function(wrap_pyfunction!(double_vector_covariance, m)?)?;
     m.add_function(wrap_pyfunction!(integrate_rates, m)?)?;
     m.add_function(wrap_pyfunction!(integrate_increments_rk, m)?)?;
     m.add_function(wrap_pyfunction!(extract_rates, m)?)?;

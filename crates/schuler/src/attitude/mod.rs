@@ -12,7 +12,9 @@
 //!   derived in code) and their residual drift;
 //! * [`increments`]: the incremental algorithms — closed-form and Picard/Taylor quaternion and
 //!   DCM updates, rotation-vector algorithms, the two-speed structure;
-//! * [`pulses`]: the fixed-increment (pulse-event) algorithm.
+//! * [`pulses`]: the fixed-increment (pulse-event) algorithm;
+//! * [`vectors`]: attitude from two vector observations (Wahba's problem; the double-vector
+//!   solution of the electrostatic-gyro navigator) and its covariance.
 //!
 //! Derivations and measured accuracy: `docs/derivations/attitude.md`.
 
@@ -22,6 +24,7 @@ pub mod kinematics;
 pub mod ode;
 pub mod pulses;
 pub mod rate_extraction;
+pub mod vectors;
 
 pub use coning::*;
 pub use increments::*;
@@ -29,3 +32,4 @@ pub use kinematics::*;
 pub use ode::*;
 pub use pulses::*;
 pub use rate_extraction::*;
+pub use vectors::*;
