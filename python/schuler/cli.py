@@ -262,6 +262,40 @@ def _navigate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _crosscheck(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from .crosscheck import crosscheck
+    from .navconfig import ConfigError, RunConfig, load_config, load_initial
+
+    try:
+        run = load_config(args.config) if args.config else RunConfig()
+        initial = load_initial(args.init) if args.init else run.initial
+    except ConfigError as error:
+        print(f"schuler crosscheck: {error}", file=sys.stderr)
+        return 2
+    config = run.navigation
+    if config.vertical == "hold" and config.hold_height is None and initial is not None:
+        config = replace(config, hold_height=float(initial[3]))
+    result = crosscheck(
+        args.imu,
+        initial,
+        config,
+        mechanizations=args.mechanizations,
+        out_dir=args.output,
+        calibration=run.calibration,
+        format=args.format or run.input_format,
+        axes=args.axes or run.axes,
+    )
+    print(result.table())
+    if len(result.differences) == 0:
+        print("(only one mechanization: nothing to compare)")
+    if args.plot:
+        result.plot(args.plot)
+        print(f"plot written to {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``schuler`` and its subcommands."""
     parser = argparse.ArgumentParser(
@@ -446,6 +480,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     nav.add_argument("-q", "--quiet", action="store_true", help="no progress or summary")
     nav.set_defaults(func=_navigate)
+
+    cc = sub.add_parser(
+        "crosscheck",
+        help="navigate the same IMU file with every mechanization and compare them",
+        description="Run the same IMU data through every navigator the core offers (or those "
+        "named) and tabulate their differences from the first: ECEF position, NED velocity and "
+        "attitude, the largest over the run; optionally plotted over time.",
+        epilog="Example: schuler crosscheck out/imu.csv --init out/truth.csv --plot cc.png",
+    )
+    cc.add_argument("imu", help="the IMU file")
+    cc.add_argument("--init", metavar="INIT", help="initial state (as for schuler navigate)")
+    cc.add_argument("--config", metavar="CONFIG.toml", help="run configuration")
+    cc.add_argument("--format", choices=["auto", "csv", "psins", "text"], default=None)
+    cc.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
+    cc.add_argument(
+        "--mechanizations",
+        nargs="+",
+        default=None,
+        help="which navigators, the first the reference (default: all the core offers)",
+    )
+    cc.add_argument("-o", "--output", default=None, help="keep the navigation CSVs here")
+    cc.add_argument("--plot", metavar="PNG", default=None, help="plot the differences")
+    cc.set_defaults(func=_crosscheck)
     return parser
 
 
