@@ -64,6 +64,16 @@ pub enum Gravity {
         /// Gravity magnitude at `h = 0` \[m/s^2\].
         g0: f64,
     },
+    /// The J2 zonal gravitation model ([`gravitation_j2_e`]) plus the centrifugal
+    /// acceleration, `g = G_J2 - omega_ie x (omega_ie x r)`. The inertial mechanization uses
+    /// the whole vector ([`gravitation_e`] returns [`gravitation_j2_e`] for it); the
+    /// geographic-frame mechanization and [`Gravity::magnitude`] use its component along the
+    /// ellipsoid normal (down), neglecting the small angle between the J2 field and the normal
+    /// (measured: up to 6e-6 rad, 1.2 arcsec, at the surface and 1.3e-5 rad at 10 km, where
+    /// most of it is the curvature of the plumb line that normal gravity along the normal
+    /// leaves out too). Its down component is within 1.2e-5 of [`normal_gravity`] up to
+    /// 10 km (measured).
+    J2,
 }
 
 impl Gravity {
@@ -78,9 +88,15 @@ impl Gravity {
         Gravity::Spherical { radius, g0 }
     }
 
+    /// The J2 zonal model, [`Gravity::J2`].
+    pub fn j2() -> Self {
+        Gravity::J2
+    }
+
     /// Gravity magnitude \[m/s^2\] at geodetic latitude `lat` \[rad\] and height `h` \[m\]:
     /// [`normal_gravity`] for [`Gravity::Wgs84Normal`], `g0 (R/(R + h))^2` (independent of
-    /// latitude) for [`Gravity::Spherical`].
+    /// latitude) for [`Gravity::Spherical`], and for [`Gravity::J2`] the down component of
+    /// `G_J2 - omega_ie x (omega_ie x r)` at the WGS-84 point ([`j2_gravity_down`]).
     pub fn magnitude(&self, lat: f64, h: f64) -> f64 {
         match *self {
             Gravity::Wgs84Normal => normal_gravity(lat, h),
@@ -88,6 +104,7 @@ impl Gravity {
                 let ratio = radius / (radius + h);
                 g0 * ratio * ratio
             }
+            Gravity::J2 => j2_gravity_down(lat, h),
         }
     }
 
@@ -105,8 +122,12 @@ impl Gravity {
 /// ([`Ellipsoid::ecef_to_geodetic`]) and `omega_ie = [0, 0, ellipsoid.omega_ie]`.
 ///
 /// `ellipsoid` sets the geodetic conversion and the Earth rate; [`Gravity::Wgs84Normal`]
-/// always uses the WGS-84 constants for the magnitude.
+/// always uses the WGS-84 constants for the magnitude. For [`Gravity::J2`] it is
+/// [`gravitation_j2_e`] itself, the whole vector.
 pub fn gravitation_e(gravity: &Gravity, ellipsoid: &Ellipsoid, r_e: &Vector3<f64>) -> Vector3<f64> {
+    if let Gravity::J2 = gravity {
+        return gravitation_j2_e(ellipsoid, r_e);
+    }
     let (lat, lon, h) = ellipsoid.ecef_to_geodetic(r_e);
     let c_en = position_matrix(lat, lon).transpose();
     let g_e = c_en * gravity.gravity_n(lat, h);
@@ -135,9 +156,29 @@ pub fn gravitation_j2_e(ellipsoid: &Ellipsoid, r_e: &Vector3<f64>) -> Vector3<f6
     -ellipsoid.gm / (r2 * r) * (r_e + c * correction)
 }
 
+/// The down component \[m/s^2\] of the J2 gravity `g = G_J2 - omega_ie x (omega_ie x r)`
+/// ([`gravitation_j2_e`] with [`WGS84`]) at geodetic latitude `lat` \[rad\] and height `h`
+/// \[m\]: `-(g_x cos lat + g_z sin lat)` at longitude 0 (the zonal field does not depend on
+/// longitude), the magnitude of [`Gravity::J2`].
+///
+/// ```
+/// use schuler::earth::{j2_gravity_down, normal_gravity};
+/// // The J2 field is within 2e-5 relative of normal gravity near the surface.
+/// let lat = 0.9;
+/// assert!((j2_gravity_down(lat, 100.0) / normal_gravity(lat, 100.0) - 1.0).abs() < 2e-5);
+/// ```
+pub fn j2_gravity_down(lat: f64, h: f64) -> f64 {
+    let r_e = WGS84.geodetic_to_ecef(lat, 0.0, h);
+    let w2 = WGS84.omega_ie * WGS84.omega_ie;
+    let g_e = gravitation_j2_e(&WGS84, &r_e) + w2 * Vector3::new(r_e.x, r_e.y, 0.0);
+    let (s, c) = lat.sin_cos();
+    -(g_e.x * c + g_e.z * s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::f64::consts::FRAC_PI_2;
 
     #[test]
     fn earth_normal_gravity_check_values() {
@@ -181,6 +222,32 @@ mod tests {
             let j2 = gravitation_j2_e(&WGS84, &r_e);
             let relative = (j2 - big_g).norm() / big_g.norm();
             assert!(relative < 1e-4, "{relative}");
+        }
+    }
+
+    #[test]
+    fn earth_j2_gravity_model() {
+        for &(lat, h) in &[
+            (0.0_f64, 0.0),
+            (0.8, 3000.0),
+            (-1.3, 10_000.0),
+            (FRAC_PI_2, 0.0),
+        ] {
+            let g = Gravity::J2.magnitude(lat, h);
+            assert_eq!(g, j2_gravity_down(lat, h));
+            assert_eq!(Gravity::j2(), Gravity::J2);
+            assert!(
+                (g / normal_gravity(lat, h) - 1.0).abs() < 1.3e-5,
+                "{lat} {h}: {g}"
+            );
+            // The down component of the whole J2 gravity vector at any longitude.
+            let r_e = WGS84.geodetic_to_ecef(lat, 2.1, h);
+            let big_g = gravitation_e(&Gravity::J2, &WGS84, &r_e);
+            assert_eq!(big_g, gravitation_j2_e(&WGS84, &r_e));
+            let w2 = WGS84.omega_ie * WGS84.omega_ie;
+            let g_n = position_matrix(lat, 2.1) * (big_g + w2 * Vector3::new(r_e.x, r_e.y, 0.0));
+            assert!((g_n.z - g).abs() < 1e-12, "{}", g_n.z - g);
+            assert!(g_n.x.hypot(g_n.y) < 1.5e-5 * g, "{g_n}");
         }
     }
 }

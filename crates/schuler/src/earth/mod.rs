@@ -44,7 +44,8 @@ pub use geodesic::{
     GeodesicPoint,
 };
 pub use gravity::{
-    gravitation_e, gravitation_j2_e, normal_gravity, Gravity, GAMMA_E, SOMIGLIANA_K, WGS84_J2,
+    gravitation_e, gravitation_j2_e, j2_gravity_down, normal_gravity, Gravity, GAMMA_E,
+    SOMIGLIANA_K, WGS84_J2,
 };
 pub use position::{
     lat_lon, position_matrix, try_lat_lon, try_position_matrix, try_wander_lat_lon_alpha,

@@ -201,16 +201,33 @@ pub enum Mechanization {
     /// poles ([`super::MAX_LATITUDE`]).
     #[default]
     LocalLevel,
+    /// The wander-azimuth frame (seed: 用游动方位坐标系的捷联式惯导系统, eq 15-16): `n`
+    /// rotated about D by the wander angle, whose transport rate has no vertical component;
+    /// the position matrix `C_e^w` by the direction-cosine method (so [`NavConfig::position`]
+    /// does not apply). Valid at and near the poles; equations in [`super::wander`].
+    WanderAzimuth,
+    /// The Earth-centred inertial frame (seed: 用惯性坐标系的捷联式惯导系统, eq 11-14):
+    /// attitude, velocity and position integrated in `i`, the geographic output formed from
+    /// them ([`super::inertial`]; [`NavConfig::earth_terms`] and [`NavConfig::position`] do
+    /// not apply). Valid at and over the poles.
+    Inertial,
 }
 
 impl Mechanization {
     /// Every mechanization, in the order of the seed.
-    pub const ALL: [Mechanization; 1] = [Mechanization::LocalLevel];
+    pub const ALL: [Mechanization; 3] = [
+        Mechanization::Inertial,
+        Mechanization::LocalLevel,
+        Mechanization::WanderAzimuth,
+    ];
 
-    /// Lower-case name, as on the command line: `"local-level"`.
+    /// Lower-case name, as on the command line: `"local-level"`, `"wander-azimuth"`,
+    /// `"inertial"`.
     pub fn name(self) -> &'static str {
         match self {
             Mechanization::LocalLevel => "local-level",
+            Mechanization::WanderAzimuth => "wander-azimuth",
+            Mechanization::Inertial => "inertial",
         }
     }
 }

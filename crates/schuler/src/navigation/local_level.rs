@@ -15,14 +15,13 @@
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
 use super::body::BodyUpdate;
-use super::config::{AltitudeReference, EarthTerms, NavConfig, PositionUpdate, Vertical};
+use super::config::{EarthTerms, NavConfig, PositionUpdate, Vertical};
+use super::shared::{attitude_update, damp_vertical, specific_force_increment};
 use super::state::{check_polar, NavState};
-use super::vertical::{DampingGains, MIN_TIME_CONSTANT_RATIO};
+use super::vertical::DampingGains;
 use crate::earth::{lat_lon, position_matrix, Gravity, GAMMA_E, SOMIGLIANA_K, WGS84};
-use crate::error::{Error, Result};
-use crate::rotation::{
-    dcm_from_rotvec, orthonormalize, quat_canonical, quat_from_rotvec, quat_multiply, rotate_vector,
-};
+use crate::error::Result;
+use crate::rotation::{dcm_from_rotvec, orthonormalize, rotate_vector};
 
 /// Updates between two exact recomputations of the carried sine and cosine of latitude, of
 /// latitude and longitude from `C_e^n`, and re-orthonormalisations of `C_e^n`.
@@ -36,7 +35,6 @@ const SERIES_LIMIT: f64 = 1e-3;
 const RADII_TAYLOR_LIMIT: f64 = 1e-6;
 
 const SIXTH: f64 = 1.0 / 6.0;
-const TWELFTH: f64 = 1.0 / 12.0;
 const TWENTY_FOURTH: f64 = 1.0 / 24.0;
 const ONE_OVER_120: f64 = 1.0 / 120.0;
 const THREE_FORTIETHS: f64 = 3.0 / 40.0;
@@ -153,28 +151,6 @@ fn wrap_pi(angle: f64) -> f64 {
     }
 }
 
-#[cold]
-#[inline(never)]
-fn short_time_constant(time_constant: f64, t: f64) -> Error {
-    Error::invalid(
-        "time_constant",
-        format!(
-            "the damping time constant {time_constant} s is shorter than \
-             {MIN_TIME_CONSTANT_RATIO} update intervals of {t} s"
-        ),
-    )
-}
-
-#[cold]
-#[inline(never)]
-fn no_altitude() -> Error {
-    Error::invalid(
-        "altitude",
-        "the damped vertical channel has no external altitude yet; pass one with \
-         step_with_altitude (or use a constant reference)",
-    )
-}
-
 /// The dynamic state of the mechanization.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct LocalLevel {
@@ -238,10 +214,11 @@ impl LocalLevel {
     /// Apply the update `body`, with `altitude` the latest external altitude.
     ///
     /// # Errors
-    /// [`Error::Invalid`] naming `"lat"` when the update would cross [`super::MAX_LATITUDE`],
-    /// `"altitude"` when a damped loop with an external reference has none yet, and
-    /// `"time_constant"` when the damping time constant is shorter than
-    /// [`MIN_TIME_CONSTANT_RATIO`] update intervals. The state is unchanged then.
+    /// [`crate::Error::Invalid`] naming `"lat"` when the update would cross
+    /// [`super::MAX_LATITUDE`], `"altitude"` when a damped loop with an external reference has
+    /// none yet, and `"time_constant"` when the damping time constant is shorter than
+    /// [`super::vertical::MIN_TIME_CONSTANT_RATIO`] update intervals. The state is unchanged
+    /// then.
     #[inline]
     pub fn update(
         &mut self,
@@ -279,8 +256,7 @@ impl LocalLevel {
         // Δv_sf^n = W - ½ ζ × W + ζ × (((2ζ - a)/12) × W), W = C_b^n Δv_sf, a = C_b^n α.
         let w = rotate_vector(&self.q_nb, &body.dv_sf);
         let a = rotate_vector(&self.q_nb, &body.alpha);
-        let dv_sf_n =
-            w - 0.5 * zeta.cross(&w) + zeta.cross(&((2.0 * zeta - a) * TWELFTH).cross(&w));
+        let dv_sf_n = specific_force_increment(&zeta, &w, &a);
         let coriolis = (2.0 * omega_ie + omega_en).cross(&v_e);
         let mut v_n = self.v_n + dv_sf_n - coriolis * t;
         v_n.z += g * t;
@@ -340,34 +316,17 @@ impl LocalLevel {
 
         // Vertical channel damping (module `vertical`).
         let mut accel_correction = self.accel_correction;
-        if let (
-            Some(gains),
-            Vertical::Damped2 { reference, .. } | Vertical::Damped3 { reference, .. },
-        ) = (settings.gains, config.vertical)
-        {
-            if t * MIN_TIME_CONSTANT_RATIO > settings.time_constant {
-                return Err(short_time_constant(settings.time_constant, t));
-            }
-            let h_ref = match (reference, altitude) {
-                (AltitudeReference::Constant { h }, _) => h,
-                (AltitudeReference::External, Some(h)) => h,
-                (AltitudeReference::External, None) => return Err(no_altitude()),
-            };
-            let e = h - h_ref;
-            h -= gains.k1 * e * t;
-            v_n.z += (gains.k2 * e + accel_correction) * t;
-            accel_correction += gains.k3 * e * t;
-        }
+        damp_vertical(
+            settings,
+            altitude,
+            t,
+            &mut h,
+            &mut v_n.z,
+            &mut accel_correction,
+        )?;
 
         // Attitude: q_nb(k) = q(-ζ) ∘ q_nb(k-1) ∘ q(φ).
-        let q = quat_multiply(
-            &quat_multiply(&quat_from_rotvec(&-zeta), &self.q_nb),
-            &quat_from_rotvec(&body.phi),
-        );
-        // Normalised by one Newton step for 1/√(q·q) from 1, q (3 - q·q)/2: the product of unit
-        // quaternions is unit to a few ulp, so the step's error (3/8)(q·q - 1)² is far below
-        // rounding.
-        let q_nb = quat_canonical(&(q * (0.5 * (3.0 - q.norm_squared()))));
+        let q_nb = attitude_update(&self.q_nb, &zeta, &body.phi);
 
         // Commit (nothing can fail from here on).
         self.d_lat = lat - self.lat;

@@ -17,6 +17,18 @@
 //!   drift angle, body rates, mean Euler-angle rates; seed 导航参数) and their flat record;
 //! * [`guidance`]: route guidance (distance flown and to go, bearing, cross-track error) on
 //!   the ellipsoidal geodesics of [`crate::earth::geodesic`].
+//! * [`inertial`]: the inertial-frame mechanization ([`Mechanization::Inertial`]; seed:
+//!   用惯性坐标系的捷联式惯导系统, eq 11-14): the same increments integrated in the
+//!   Earth-centred inertial frame, the same [`NavState`] out, valid over the poles; its
+//!   equations, sources and measured accuracy (it agrees with this navigator to a few 1e-5 m
+//!   in the tests) are in the module.
+//! * [`wander`]: the wander-azimuth mechanization ([`Mechanization::WanderAzimuth`]; seed:
+//!   用游动方位坐标系的捷联式惯导系统, eq 15-16): this navigator's steps in the frame `n`
+//!   rotated about D by the wander angle (no vertical transport rate), the position matrix
+//!   `C_e^w` by the direction-cosine method, valid at and over the poles
+//!   ([`Navigator::wander_angle`]); its equations (transport rate with the ellipsoid's
+//!   curvature in wander axes, extraction near the pole, true heading = wander heading + `α`)
+//!   and measured accuracy (the geographic frame's, over the pole too) are in the module.
 //!
 //! ## Body increments
 //!
@@ -146,12 +158,15 @@ mod body;
 mod compensation;
 mod config;
 pub mod guidance;
+pub mod inertial;
 mod local_level;
 mod navigator;
 pub mod parameters;
 pub mod rates;
+mod shared;
 mod state;
 pub mod vertical;
+pub mod wander;
 
 pub use batch::{navigate, ImuSeries, InputKind};
 pub use compensation::{Calibration, Compensation, MAX_MISALIGNMENT, MAX_SCALE_FACTOR_ERROR};
@@ -165,6 +180,7 @@ pub use crate::earth::{
     GeodesicPoint,
 };
 pub use guidance::{Guidance, GuidanceParameters, Leg, Route, Waypoint, MIN_LEG_LENGTH};
+pub use inertial::inertial_position_seed_eq14;
 pub use parameters::{
     ControlParameters, MotionParameters, NavParameters, ParameterUnit, MAX_EULER_RATE_PITCH,
     MIN_TRACK_SPEED, PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,

@@ -5,13 +5,19 @@ use nalgebra::{Matrix3, Vector3};
 use super::body::BodyAccumulator;
 use super::compensation::Compensation;
 use super::config::{AltitudeReference, Mechanization, NavConfig, PositionUpdate, Vertical};
+use super::inertial::InertialFrame;
 use super::local_level::{LocalLevel, Settings};
 use super::state::NavState;
 use super::vertical::{vertical_gradient, DampingGains};
+use super::wander::WanderAzimuth;
 use crate::earth::position_matrix;
 use crate::error::{check_finite, Error, Result, Row};
 
 /// The geographic-frame (NED) strapdown navigator of the [module docs](super).
+///
+/// [`NavConfig::mechanization`] selects the navigation frame the same increments are
+/// integrated in ([`Mechanization::Inertial`]: the inertial frame of [`super::inertial`]);
+/// every one gives the same [`NavState`].
 ///
 /// Feed it one sample at a time with [`Navigator::step`] (or [`Navigator::step_at`],
 /// [`Navigator::step_with_altitude`], [`Navigator::step_counts`]); every
@@ -78,10 +84,11 @@ impl Navigator {
     /// the vertical gravity gradient at the initial position ([`vertical_gradient`]).
     ///
     /// # Errors
-    /// Those of [`NavState::checked`] (naming `"lat"` within 0.1 deg of a pole: use the
-    /// wander-azimuth or inertial navigator) and [`NavConfig::check`].
+    /// Those of [`NavState::checked_for`] the configured mechanization (for the geographic
+    /// frame, naming `"lat"` within 0.1 deg of a pole: use the wander-azimuth or inertial
+    /// navigator) and [`NavConfig::check`].
     pub fn new(initial: NavState, config: NavConfig, compensation: Compensation) -> Result<Self> {
-        let initial = initial.checked()?;
+        let initial = initial.checked_for(config.mechanization)?;
         config.check()?;
         let (gains, time_constant) = match config.vertical {
             Vertical::Damped2 { time_constant, .. } => (
@@ -253,13 +260,33 @@ impl Navigator {
     }
 
     /// The position matrix `C_e^n` (seed eq 4) of the current state: the propagated matrix with
-    /// [`PositionUpdate::PositionMatrix`], else built from latitude and longitude.
+    /// [`PositionUpdate::PositionMatrix`], else built from latitude and longitude; for the
+    /// wander-azimuth mechanization `C_w^n C_e^w` with the propagated `C_e^w` and the wander
+    /// angle of [`Navigator::wander_angle`] (at a pole, the `n` frame of longitude 0); for the
+    /// inertial mechanization built from the latitude and longitude of its output.
     pub fn position_matrix(&self) -> Matrix3<f64> {
         match &self.mech {
             Mech::LocalLevel(m) => match self.settings.config.position {
                 PositionUpdate::PositionMatrix => m.c_ne,
                 PositionUpdate::LatLon => position_matrix(m.lat, m.lon),
             },
+            Mech::Wander(m) => {
+                let (s, c) = m.wander_angle().sin_cos();
+                let c_nw = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+                c_nw * m.c_we()
+            }
+            Mech::Inertial(m) => position_matrix(m.lat, m.lon),
+        }
+    }
+
+    /// The wander angle `α` \[rad\] in `(-pi, pi]` of the wander-azimuth mechanization: the
+    /// azimuth of the wander frame's x axis east of north, 0 at the initial time (at a pole,
+    /// from the meridian of longitude 0); `None` for the other mechanizations. The true heading
+    /// is the wander-frame heading plus `α`.
+    pub fn wander_angle(&self) -> Option<f64> {
+        match &self.mech {
+            Mech::Wander(m) => Some(m.wander_angle()),
+            _ => None,
         }
     }
 
@@ -269,6 +296,8 @@ impl Navigator {
     pub fn accel_correction(&self) -> f64 {
         match &self.mech {
             Mech::LocalLevel(m) => m.accel_correction,
+            Mech::Wander(m) => m.accel_correction,
+            Mech::Inertial(m) => m.accel_correction,
         }
     }
 
@@ -417,15 +446,24 @@ impl Navigator {
 #[derive(Debug, Clone, Copy)]
 enum Mech {
     LocalLevel(LocalLevel),
+    Wander(WanderAzimuth),
+    Inertial(InertialFrame),
 }
 
 impl Mech {
     fn new(initial: &NavState, config: &NavConfig) -> Self {
         match config.mechanization {
             Mechanization::LocalLevel => Mech::LocalLevel(LocalLevel::new(initial, config)),
+            Mechanization::WanderAzimuth => Mech::Wander(WanderAzimuth::new(initial, config)),
+            Mechanization::Inertial => Mech::Inertial(InertialFrame::new(initial, config)),
         }
     }
 
+    /// The geographic frame's update is inlined into the step; the others are called out of
+    /// line ([`out_of_line`]) with their own copy of the increments. Passing them the address
+    /// of the accumulator's result instead (or inlining them) keeps the step from holding its
+    /// sample in registers and costs the geographic frame 3-4 % per sample
+    /// (`benches/navigation.rs`).
     #[inline]
     fn update(
         &mut self,
@@ -433,8 +471,11 @@ impl Mech {
         body: &super::body::BodyUpdate,
         altitude: Option<f64>,
     ) -> Result<()> {
+        let copy = *body;
         match self {
             Mech::LocalLevel(m) => m.update(settings, body, altitude),
+            Mech::Wander(m) => out_of_line(move || m.update(settings, &copy, altitude)),
+            Mech::Inertial(m) => out_of_line(move || m.update(settings, &copy, altitude)),
         }
     }
 
@@ -442,8 +483,19 @@ impl Mech {
     fn state(&self, t: f64) -> NavState {
         match self {
             Mech::LocalLevel(m) => m.state(t),
+            Mech::Wander(m) => out_of_line(|| m.state(t)),
+            Mech::Inertial(m) => out_of_line(|| m.state(t)),
         }
     }
+}
+
+/// `f()`, never inlined, and marked cold so that the step keeps the geographic frame's path
+/// free of the spills a call needs; the call itself costs a few nanoseconds per update of the
+/// other mechanizations (their own code is compiled as usual).
+#[cold]
+#[inline(never)]
+fn out_of_line<T>(f: impl FnOnce() -> T) -> T {
+    f()
 }
 
 #[inline]

@@ -2,6 +2,7 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+use super::config::Mechanization;
 use crate::error::{check_all_finite, check_finite, check_latitude, Error, Result};
 use crate::rotation::{check_unit_quaternion, dcm_from_quat, euler_angles, quat_canonical};
 use crate::sim::TruthState;
@@ -51,7 +52,8 @@ impl NavState {
     }
 
     /// The state checked for the geographic-frame navigator and returned with its quaternion
-    /// normalised and made canonical.
+    /// normalised and made canonical: [`NavState::checked_for`] with
+    /// [`Mechanization::LocalLevel`].
     ///
     /// # Errors
     /// - [`Error::NonFinite`] naming `"t"`, `"lat"`, `"lon"`, `"h"`, `"v_n"` or `"q_nb"`;
@@ -60,9 +62,22 @@ impl NavState {
     ///   navigator);
     /// - [`Error::NotUnitQuaternion`] naming `"q_nb"`.
     pub fn checked(&self) -> Result<NavState> {
+        self.checked_for(Mechanization::LocalLevel)
+    }
+
+    /// The state checked for the navigator of `mechanization` and returned with its quaternion
+    /// normalised and made canonical. Only the geographic frame
+    /// ([`Mechanization::LocalLevel`]) is limited to ±[`MAX_LATITUDE`]; the others take any
+    /// latitude up to the poles.
+    ///
+    /// # Errors
+    /// As [`NavState::checked`], the polar limit only for [`Mechanization::LocalLevel`].
+    pub fn checked_for(&self, mechanization: Mechanization) -> Result<NavState> {
         check_finite("t", self.t)?;
         check_latitude("lat", self.lat)?;
-        check_polar("lat", self.lat)?;
+        if mechanization == Mechanization::LocalLevel {
+            check_polar("lat", self.lat)?;
+        }
         check_finite("lon", self.lon)?;
         check_finite("h", self.h)?;
         check_all_finite("v_n", self.v_n.iter())?;
@@ -132,8 +147,16 @@ mod tests {
         let e = s.checked().unwrap_err();
         assert_eq!(e.arg(), "lat");
         assert!(e.to_string().contains("wander-azimuth"), "{e}");
+        let wander = s.checked_for(Mechanization::WanderAzimuth).unwrap();
+        assert_eq!(wander.lat, s.lat);
+        s.lat = std::f64::consts::FRAC_PI_2;
+        assert!(s.checked_for(Mechanization::WanderAzimuth).is_ok());
         s.lat = 2.0;
         assert!(matches!(s.checked(), Err(Error::OutOfRange { .. })));
+        assert!(matches!(
+            s.checked_for(Mechanization::WanderAzimuth),
+            Err(Error::OutOfRange { .. })
+        ));
         let mut s = state();
         s.v_n.y = f64::INFINITY;
         assert_eq!(s.checked().unwrap_err().arg(), "v_n");
