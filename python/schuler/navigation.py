@@ -41,14 +41,16 @@ ZERO_MATRIX: Matrix = (ZERO, ZERO, ZERO)
 class Config:
     """The navigator's choices (the defaults are the accurate ones).
 
-    ``mechanization``: the navigation frame; ``"local-level"`` (geographic, NED) today, the
-    wander-azimuth, inertial and ESG navigators of the seed as they land (the core lists what it
-    has when asked for another).
+    ``mechanization``: the navigation frame: ``"local-level"`` (geographic, NED; singular within
+    0.1 deg of the poles), ``"wander-azimuth"`` (``C_e^w`` with no vertical transport rate,
+    valid through the poles) or ``"inertial"`` (eq 11-14 of the seed); all give the same state
+    rows. (``"esg"``, the electrostatic-gyro navigator, is to come.)
     ``coning``: ``"optimal"`` (default), ``"polynomial"``, ``"none"``, ``"previous"`` (one
     sample plus the previous one; needs ``samples=1``) or ``"two-speed"``; ``samples`` per
     update (1 to 6). ``earth_terms``: ``"midpoint"`` or ``"start"`` of the update interval.
     ``position``: ``"matrix"`` (``C_e^n`` by the direction-cosine method) or ``"lat-lon"``.
-    ``gravity``: ``"wgs84"`` (normal gravity) or ``"spherical"``. ``vertical``: ``"free"``,
+    ``gravity``: ``"wgs84"`` (normal gravity), ``"j2"`` (the J2 gravitation field, for orbital
+    heights) or ``"spherical"``. ``vertical``: ``"free"``,
     ``"hold"`` (at ``hold_height`` [m]), ``"damp2"`` or ``"damp3"`` (second- or third-order loop
     with all poles at ``-1/time_constant`` [s], on ``reference_height`` [m] or, when that is
     None, on an external altitude series such as a barometer).
@@ -59,7 +61,7 @@ class Config:
     samples: int = 2
     earth_terms: Literal["midpoint", "start"] = "midpoint"
     position: Literal["matrix", "lat-lon"] = "matrix"
-    gravity: Literal["wgs84", "spherical"] = "wgs84"
+    gravity: Literal["wgs84", "j2", "spherical"] = "wgs84"
     vertical: Literal["free", "hold", "damp2", "damp3"] = "free"
     hold_height: float | None = None
     time_constant: float | None = None

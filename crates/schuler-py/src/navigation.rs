@@ -100,10 +100,11 @@ pub fn config_from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<NavCo
             let radius: f64 = get(d, "spherical_radius")?.unwrap_or(schuler::earth::WGS84.a);
             Gravity::spherical(radius, schuler::earth::normal_gravity(0.0, 0.0))
         }
+        "j2" => Gravity::j2(),
         other => {
             return Err(err(Error::invalid(
                 "gravity",
-                format!("unknown {other:?}; use \"wgs84\" or \"spherical\""),
+                format!("unknown {other:?}; use \"wgs84\", \"j2\" or \"spherical\""),
             )))
         }
     };
