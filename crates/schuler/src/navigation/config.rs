@@ -193,8 +193,8 @@ impl Vertical {
 }
 
 /// The navigation frame the mechanization works in (seed: 捷联式惯导系统的程序编排, the four
-/// navigators). Every one takes the same increments and gives the same [`super::NavState`]
-/// (geodetic position, NED velocity, `q_nb`).
+/// navigators). Every one gives the same [`super::NavState`] (geodetic position, NED velocity,
+/// `q_nb`); all but [`Mechanization::Esg`] take the same gyro and accelerometer increments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Mechanization {
     /// The geographic frame, NED (seed: 用地理坐标系的捷联式惯导系统); singular at the
@@ -211,23 +211,30 @@ pub enum Mechanization {
     /// them ([`super::inertial`]; [`NavConfig::earth_terms`] and [`NavConfig::position`] do
     /// not apply). Valid at and over the poles.
     Inertial,
+    /// The electrostatic-gyro system (seed: 用静电陀螺仪的捷联式惯导系统): the attitude
+    /// `C_b^i` from the readouts of two spin axes fixed in inertial space at every sample, the
+    /// accelerometers driving the inertial-frame navigation ([`super::esg`]; fed by
+    /// [`super::Navigator::step_esg_at`], not the gyro steps).
+    Esg,
 }
 
 impl Mechanization {
     /// Every mechanization, in the order of the seed.
-    pub const ALL: [Mechanization; 3] = [
+    pub const ALL: [Mechanization; 4] = [
         Mechanization::Inertial,
         Mechanization::LocalLevel,
         Mechanization::WanderAzimuth,
+        Mechanization::Esg,
     ];
 
     /// Lower-case name, as on the command line: `"local-level"`, `"wander-azimuth"`,
-    /// `"inertial"`.
+    /// `"inertial"`, `"esg"`.
     pub fn name(self) -> &'static str {
         match self {
             Mechanization::LocalLevel => "local-level",
             Mechanization::WanderAzimuth => "wander-azimuth",
             Mechanization::Inertial => "inertial",
+            Mechanization::Esg => "esg",
         }
     }
 }

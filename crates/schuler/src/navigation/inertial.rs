@@ -356,6 +356,15 @@ impl InertialFrame {
         Ok(())
     }
 
+    /// Replace the attitude `q_ib` (represents `C_b^i`; unit) and the `q_nb` output formed
+    /// from it at the current position and Earth angle (the ESG mechanization's attitude
+    /// reset, [`super::esg`]).
+    pub fn set_attitude(&mut self, q_ib: &Quaternion<f64>) {
+        let c_ni = position_matrix(self.lat, self.lon) * c_ie(WGS84.omega_ie * self.elapsed);
+        self.q_ib = *q_ib;
+        self.q_nb = quat_canonical(&quat_multiply(&quat_from_dcm(&c_ni), q_ib));
+    }
+
     /// The navigation state at time `t` (the output of the last update).
     pub fn state(&self, t: f64) -> NavState {
         NavState {

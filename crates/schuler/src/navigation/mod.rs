@@ -9,7 +9,7 @@
 //! `(t_{k-1}, t_k]`, of total length `T` ([`Algorithm`]); the samples' increments are first
 //! compensated for the instrument errors of a calibration ([`Compensation`], seed eq 17-21).
 //!
-//! * [`Navigator`]: streaming, one sample per [`Navigator::step`], no heap, about 1.7 kB;
+//! * [`Navigator`]: streaming, one sample per [`Navigator::step`], no heap, about 1.9 kB;
 //! * [`navigate`] and [`Navigator::run`]: a whole series in one call, with the same numbers;
 //! * [`NavConfig`]: the algorithm choices; [`Vertical`] and the loops of [`vertical`];
 //! * [`NavState`]: the output record;
@@ -29,6 +29,11 @@
 //!   ([`Navigator::wander_angle`]); its equations (transport rate with the ellipsoid's
 //!   curvature in wander axes, extraction near the pole, true heading = wander heading + `α`)
 //!   and measured accuracy (the geographic frame's, over the pole too) are in the module.
+//! * [`esg`]: the electrostatic-gyro mechanization ([`Mechanization::Esg`]; seed:
+//!   用静电陀螺仪的捷联式惯导系统): the attitude `C_b^i` from two spin-axis readouts at every
+//!   sample by the double-vector solution ([`Navigator::step_esg_at`],
+//!   [`Navigator::set_esg_reference`]), the accelerometers driving the inertial frame's
+//!   velocity and position.
 //!
 //! ## Body increments
 //!
@@ -157,6 +162,7 @@ mod batch;
 mod body;
 mod compensation;
 mod config;
+pub mod esg;
 pub mod guidance;
 pub mod inertial;
 mod local_level;

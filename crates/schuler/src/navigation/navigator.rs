@@ -5,11 +5,13 @@ use nalgebra::{Matrix3, Vector3};
 use super::body::BodyAccumulator;
 use super::compensation::Compensation;
 use super::config::{AltitudeReference, Mechanization, NavConfig, PositionUpdate, Vertical};
+use super::esg::EsgFrame;
 use super::inertial::InertialFrame;
 use super::local_level::{LocalLevel, Settings};
 use super::state::NavState;
 use super::vertical::{vertical_gradient, DampingGains};
 use super::wander::WanderAzimuth;
+use crate::attitude::double_vector_covariance;
 use crate::earth::position_matrix;
 use crate::error::{check_finite, Error, Result, Row};
 
@@ -17,12 +19,14 @@ use crate::error::{check_finite, Error, Result, Row};
 ///
 /// [`NavConfig::mechanization`] selects the navigation frame the same increments are
 /// integrated in ([`Mechanization::Inertial`]: the inertial frame of [`super::inertial`]);
-/// every one gives the same [`NavState`].
+/// every one gives the same [`NavState`]. [`Mechanization::Esg`] takes the accelerometers and
+/// two spin-axis readouts instead of the gyros ([`Navigator::set_esg_reference`],
+/// [`Navigator::step_esg_at`]; [`super::esg`]).
 ///
 /// Feed it one sample at a time with [`Navigator::step`] (or [`Navigator::step_at`],
 /// [`Navigator::step_with_altitude`], [`Navigator::step_counts`]); every
 /// `config.algorithm.samples()` samples it completes an update and returns the new state. The
-/// whole navigator is a plain `Copy` value of about 1.7 kB with no heap storage, and a step
+/// whole navigator is a plain `Copy` value of about 1.9 kB with no heap storage, and a step
 /// allocates nothing (only an error message does).
 ///
 /// A step that fails (bad input, or an update that would reach the pole) leaves the navigator
@@ -254,6 +258,92 @@ impl Navigator {
         self.advance_compensated(dt, t, &dtheta, &dv, altitude.or(self.altitude))
     }
 
+    /// Fix the inertial directions of the ESG spin axes ([`Mechanization::Esg`],
+    /// [`super::esg`]) from their body-frame readouts `a_b0`, `b_b0` (unit) at the initial
+    /// time: `a_i = C_b^i(t_0) a_b0`, `b_i = C_b^i(t_0) b_b0` with
+    /// `C_b^i(t_0) = C_e^n(t_0)^T C_b^n(t_0)` of the initial state (the `i` frame is `e` at
+    /// `t_0`). Must be called before the first sample.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming `"mechanization"` for another mechanization,
+    /// `"esg_reference"` after the first sample; those of
+    /// [`crate::attitude::double_vector_attitude`] naming `"a_b"` or `"b_b"` (not finite,
+    /// not unit, or the two within 1 deg of parallel). On error nothing changes.
+    pub fn set_esg_reference(&mut self, a_b0: &Vector3<f64>, b_b0: &Vector3<f64>) -> Result<()> {
+        let started = self.updates > 0 || self.body.buffered() > 0;
+        match &mut self.mech {
+            Mech::Esg(m) => {
+                if started {
+                    return Err(Error::invalid(
+                        "esg_reference",
+                        "the spin-axis reference is fixed at the initial time, before the first \
+                         sample",
+                    ));
+                }
+                m.set_reference(a_b0, b_b0)
+            }
+            _ => Err(not_esg(self.settings.config.mechanization)),
+        }
+    }
+
+    /// Take the next sample of the ESG navigator ([`Mechanization::Esg`], [`super::esg`]):
+    /// the accelerometers' velocity increment `dv_b` \[m/s\] over `(t_prev, t]` and the spin
+    /// axes `a_b`, `b_b` (unit, body axes) read at the sample's end `t` \[s\]. The attitude
+    /// `C_b^i(t)` is the double-vector solution of the readouts; the rotation from the last
+    /// readout attitude drives the inertial-frame velocity update as the gyro increment would,
+    /// and after each completed update the attitude is reset to the readout attitude. Returns
+    /// the new state when the sample completes an update.
+    ///
+    /// # Errors
+    /// - [`Error::Invalid`] naming `"mechanization"` for another mechanization,
+    ///   `"esg_reference"` before [`Navigator::set_esg_reference`];
+    /// - those of [`crate::attitude::double_vector_attitude`] naming `"a_b"` or `"b_b"` (not
+    ///   finite, not unit to 1e-6, or the two within 1 deg of parallel or antiparallel);
+    /// - as [`Navigator::step_at`] for `"t"`, `"dv"` and the update.
+    ///
+    /// On error nothing changes.
+    pub fn step_esg_at(
+        &mut self,
+        t: f64,
+        dv_b: &Vector3<f64>,
+        a_b: &Vector3<f64>,
+        b_b: &Vector3<f64>,
+    ) -> Result<Option<NavState>> {
+        let (q_ib, dtheta) = match &self.mech {
+            Mech::Esg(m) => m.attitude(a_b, b_b)?,
+            _ => return Err(not_esg(self.settings.config.mechanization)),
+        };
+        let dt = self.check_time(t)?;
+        check_vector("dv", dv_b)?;
+        let (_, dv) = self.compensation.apply(&Vector3::zeros(), dv_b, dt);
+        if let Mech::Esg(m) = &mut self.mech {
+            m.set_pending(&q_ib);
+        }
+        let result = self.advance_body(dt, t, &dtheta, &dv, self.altitude)?;
+        if let Mech::Esg(m) = &mut self.mech {
+            m.commit();
+        }
+        Ok(result)
+    }
+
+    /// The covariance \[rad²\] of the ESG attitude error (a small rotation in body axes) for
+    /// readout noise `sigma` \[rad\] per axis of tilt on both rotors, at the geometry of the
+    /// last readout attitude (the spin axes' reference directions turned into body axes by
+    /// it): [`crate::attitude::double_vector_covariance`]. `None` for another
+    /// mechanization or before the reference is set.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming `"sigma"` unless it is positive and finite.
+    pub fn esg_covariance(&self, sigma: f64) -> Result<Option<Matrix3<f64>>> {
+        match &self.mech {
+            Mech::Esg(m) => match m.axes_b() {
+                Some((a_b, b_b)) => double_vector_covariance(&a_b, &b_b, sigma, sigma).map(Some),
+                None => Ok(None),
+            },
+            _ => Ok(None),
+        }
+    }
+
     /// The state after the last completed update (the initial state before the first).
     pub fn state(&self) -> NavState {
         self.mech.state(self.t_update)
@@ -276,6 +366,7 @@ impl Navigator {
                 c_nw * m.c_we()
             }
             Mech::Inertial(m) => position_matrix(m.lat, m.lon),
+            Mech::Esg(m) => position_matrix(m.inertial.lat, m.inertial.lon),
         }
     }
 
@@ -298,6 +389,7 @@ impl Navigator {
             Mech::LocalLevel(m) => m.accel_correction,
             Mech::Wander(m) => m.accel_correction,
             Mech::Inertial(m) => m.accel_correction,
+            Mech::Esg(m) => m.inertial.accel_correction,
         }
     }
 
@@ -405,8 +497,25 @@ impl Navigator {
         self.advance_compensated(dt, t_sample, &dtheta, &dv, altitude)
     }
 
+    /// The gyro path of every `step*` method: refused for the ESG mechanization, which takes
+    /// its rotation from the readouts ([`Navigator::step_esg_at`]).
     #[inline]
     fn advance_compensated(
+        &mut self,
+        dt: f64,
+        t_sample: f64,
+        dtheta: &Vector3<f64>,
+        dv: &Vector3<f64>,
+        altitude: Option<f64>,
+    ) -> Result<Option<NavState>> {
+        if let Mech::Esg(_) = self.mech {
+            return Err(gyro_step_on_esg());
+        }
+        self.advance_body(dt, t_sample, dtheta, dv, altitude)
+    }
+
+    #[inline]
+    fn advance_body(
         &mut self,
         dt: f64,
         t_sample: f64,
@@ -448,6 +557,7 @@ enum Mech {
     LocalLevel(LocalLevel),
     Wander(WanderAzimuth),
     Inertial(InertialFrame),
+    Esg(EsgFrame),
 }
 
 impl Mech {
@@ -456,6 +566,7 @@ impl Mech {
             Mechanization::LocalLevel => Mech::LocalLevel(LocalLevel::new(initial, config)),
             Mechanization::WanderAzimuth => Mech::Wander(WanderAzimuth::new(initial, config)),
             Mechanization::Inertial => Mech::Inertial(InertialFrame::new(initial, config)),
+            Mechanization::Esg => Mech::Esg(EsgFrame::new(initial, config)),
         }
     }
 
@@ -476,6 +587,7 @@ impl Mech {
             Mech::LocalLevel(m) => m.update(settings, body, altitude),
             Mech::Wander(m) => out_of_line(move || m.update(settings, &copy, altitude)),
             Mech::Inertial(m) => out_of_line(move || m.update(settings, &copy, altitude)),
+            Mech::Esg(m) => out_of_line(move || m.update(settings, &copy, altitude)),
         }
     }
 
@@ -485,8 +597,31 @@ impl Mech {
             Mech::LocalLevel(m) => m.state(t),
             Mech::Wander(m) => out_of_line(|| m.state(t)),
             Mech::Inertial(m) => out_of_line(|| m.state(t)),
+            Mech::Esg(m) => out_of_line(|| m.state(t)),
         }
     }
+}
+
+#[cold]
+#[inline(never)]
+fn gyro_step_on_esg() -> Error {
+    Error::invalid(
+        "mechanization",
+        "the esg mechanization takes its attitude from the spin-axis readouts: use \
+         Navigator::step_esg_at, not the gyro steps",
+    )
+}
+
+#[cold]
+#[inline(never)]
+fn not_esg(mechanization: Mechanization) -> Error {
+    Error::invalid(
+        "mechanization",
+        format!(
+            "spin-axis readouts are for the esg mechanization, this navigator is \
+             {mechanization}"
+        ),
+    )
 }
 
 /// `f()`, never inlined, and marked cold so that the step keeps the geographic frame's path
