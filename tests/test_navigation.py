@@ -285,3 +285,46 @@ def test_reused_output_buffers_give_the_same_numbers():
     with pytest.raises(errors.ShapeError) as info:
         navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial, out=(out[0][:10], out[1]))
     assert info.value.arg == "out[0]"
+
+
+def test_esg_navigator_from_python_equals_the_inertial_one_with_ideal_readouts():
+    """The simulator's ideal ESG readouts (spin axes fixed in i, read in b at every sample)
+    through the electrostatic-gyro navigator: the attitude comes from the two readouts, the
+    accelerometers drive the inertial-frame mechanization, and the solution equals the inertial
+    navigator's with exact gyro increments, both within the NED accuracy on this flight."""
+    sim = simulate(FLIGHT, rate_hz=100.0)
+    rows = slice(1, None, 2)
+    inertial = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial, mechanization="inertial")
+    esg = navigation.navigate(
+        sim.t,
+        sim.dtheta,
+        sim.dv,
+        sim.initial,
+        mechanization="esg",
+        esg=sim.esg,
+        esg_reference=sim.initial_aiding[1:7],
+    )
+    # The readouts give the attitude at each sample's end, not the coning inside the interval
+    # that the gyros' increments carry, so under the flight's 25 Hz vibration the two differ
+    # by about as much as each differs from the truth (measured 1.6e-3 m against 6e-3 m).
+    e_esg = _position_error(esg, sim, rows).max()
+    e_inertial = _position_error(inertial, sim, rows).max()
+    r_esg = earth.geodetic_to_ecef(esg.lat, esg.lon, esg.h)
+    r_inertial = earth.geodetic_to_ecef(inertial.lat, inertial.lon, inertial.h)
+    assert np.linalg.norm(r_esg - r_inertial, axis=1).max() <= e_esg + e_inertial
+    assert e_esg < 0.02 and np.abs(esg.v_n - sim.v_n[rows]).max() < 1e-4
+    q_err = rotation.quat_multiply(rotation.quat_conjugate(sim.q_nb[rows]), esg.q_nb)
+    assert np.degrees(np.linalg.norm(rotation.rotvec_from_quat(q_err), axis=1).max()) < 1e-5
+    bad = sim.esg.copy()
+    bad[100, :3] *= 1.01  # not a unit vector
+    with pytest.raises(errors.SchulerError) as info:
+        navigation.navigate(
+            sim.t,
+            sim.dtheta,
+            sim.dv,
+            sim.initial,
+            mechanization="esg",
+            esg=bad,
+            esg_reference=sim.initial_aiding[1:7],
+        )
+    assert info.value.arg == "a_b" and info.value.index == 100

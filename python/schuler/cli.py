@@ -199,6 +199,14 @@ def _navigate(args: argparse.Namespace) -> int:
         if getattr(args, name) is not None
     }
     config = replace(run.navigation, **options)
+    if config.mechanization == "esg":
+        print(
+            "schuler navigate: the ESG navigator takes its attitude from spin-axis readouts; "
+            "the --esg FILE option is not implemented yet: use "
+            "schuler.navigation.navigate(..., mechanization='esg', esg=..., esg_reference=...)",
+            file=sys.stderr,
+        )
+        return 2
     if config.vertical == "hold" and config.hold_height is None:
         if initial is not None:
             config = replace(config, hold_height=float(initial[3]))

@@ -44,7 +44,8 @@ class Config:
     ``mechanization``: the navigation frame: ``"local-level"`` (geographic, NED; singular within
     0.1 deg of the poles), ``"wander-azimuth"`` (``C_e^w`` with no vertical transport rate,
     valid through the poles) or ``"inertial"`` (eq 11-14 of the seed); all give the same state
-    rows. (``"esg"``, the electrostatic-gyro navigator, is to come.)
+    rows; ``"esg"`` (the electrostatic-gyro navigator: attitude from two spin-axis readouts,
+    :func:`navigate` with ``esg=`` and ``esg_reference=``).
     ``coning``: ``"optimal"`` (default), ``"polynomial"``, ``"none"``, ``"previous"`` (one
     sample plus the previous one; needs ``samples=1``) or ``"two-speed"``; ``samples`` per
     update (1 to 6). ``earth_terms``: ``"midpoint"`` or ``"start"`` of the update interval.
@@ -184,6 +185,8 @@ def navigate(
     counts: bool = False,
     means: bool = True,
     out: tuple[FloatArray, FloatArray] | None = None,
+    esg: ArrayLike | None = None,
+    esg_reference: ArrayLike | None = None,
     **options: Any,
 ) -> Solution:
     """Navigate increments ``dtheta`` [rad] and ``dv`` [m/s] ``(n, 3)`` (body FRD) stamped ``t``
@@ -196,7 +199,11 @@ def navigate(
     at least ``(m, 11)`` and ``(m, 6)`` (``m`` the number of updates; ``(0, 6)`` with
     ``means=False``), are written instead of fresh arrays: reusing them over many runs (Monte
     Carlo) saves the operating system's zeroing of new memory. Returns one row per update
-    (views into ``out`` when given)."""
+    (views into ``out`` when given). The electrostatic-gyro navigator (``mechanization="esg"``)
+    takes its attitude from ``esg`` ``(n, 6)``, the two spin axes' unit vectors in the body frame
+    at each sample's end (``a_b``, ``b_b``; the simulator's ``esg``), and ``esg_reference`` (6,),
+    the readout at the initial time, which fixes the axes in the inertial frame; ``dtheta`` is
+    then not used."""
     cfg = _config(config, options)
     t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
     states, update_means = call(
@@ -212,6 +219,8 @@ def navigate(
         counts,
         means,
         out,
+        None if esg is None else np.ascontiguousarray(np.asarray(esg, np.float64).reshape(-1, 6)),
+        None if esg_reference is None else [float(x) for x in np.asarray(esg_reference).ravel()],
     )
     if out is not None:  # the first m rows are this run's (m updates of cfg.samples samples)
         m = len(t_rows) // cfg.samples

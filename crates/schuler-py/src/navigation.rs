@@ -212,6 +212,9 @@ struct Columns<'a> {
     dv: &'a [[f64; 3]],
     altitude: Option<&'a [[f64; 1]]>,
     counts: bool,
+    /// ESG spin-axis readouts `(a_b, b_b)` at each sample's end (the ESG navigator; `dtheta`
+    /// is then unused).
+    esg: Option<&'a [[f64; 6]]>,
 }
 
 impl<'a> Columns<'a> {
@@ -234,6 +237,7 @@ impl<'a> Columns<'a> {
             dv: rows::<3>(py, accel, dv)?,
             altitude: altitude.map(|a| rows::<1>(py, "altitude", a)).transpose()?,
             counts,
+            esg: None,
         };
         let n = columns.t.len();
         let lengths = [
@@ -272,10 +276,20 @@ fn run_into(
         let dtheta = Vector3::from(columns.dtheta[k]);
         let dv = Vector3::from(columns.dv[k]);
         let altitude = columns.altitude.map(|h| h[k][0]);
-        let result = match (columns.counts, altitude) {
-            (false, None) => navigator.step_at(t, &dtheta, &dv),
-            (false, Some(h)) => navigator.step_at_with_altitude(t, &dtheta, &dv, h),
-            (true, altitude) => navigator.step_counts_at(t, &dtheta, &dv, altitude),
+        let result = match (columns.esg, columns.counts, altitude) {
+            (Some(esg), _, _) => {
+                let r = &esg[k];
+                let (a_b, b_b) = (
+                    Vector3::new(r[0], r[1], r[2]),
+                    Vector3::new(r[3], r[4], r[5]),
+                );
+                navigator.step_esg_at(t, &dv, &a_b, &b_b)
+            }
+            (None, counts, altitude) => match (counts, altitude) {
+                (false, None) => navigator.step_at(t, &dtheta, &dv),
+                (false, Some(h)) => navigator.step_at_with_altitude(t, &dtheta, &dv, h),
+                (true, altitude) => navigator.step_counts_at(t, &dtheta, &dv, altitude),
+            },
         };
         if let Some(state) = result.map_err(|e| e.at(k))? {
             let (w, f) = navigator.last_update_means();
@@ -421,7 +435,7 @@ fn array<'py>(py: Python<'py>, cols: usize, flat: Vec<f64>) -> PyResult<Bound<'p
 /// operating system's zeroing of fresh pages, which costs about as much as the navigation at
 /// one output row per sample.
 #[pyfunction]
-#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false, means=true, out=None))]
+#[pyo3(signature = (t, dtheta, dv, initial, config, calibration=None, altitude=None, counts=false, means=true, out=None, esg=None, esg_reference=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_ned<'py>(
     py: Python<'py>,
@@ -435,12 +449,39 @@ pub fn navigate_ned<'py>(
     counts: bool,
     means: bool,
     out: Option<StatesAndMeans<'py>>,
+    esg: Option<PyReadonlyArray2<'_, f64>>,
+    esg_reference: Option<[f64; 6]>,
 ) -> PyResult<StatesAndMeans<'py>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
-    let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
+    let mut columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
     let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
         .map_err(|e| to_py(py, &e))?;
+    if let Some(esg) = esg.as_ref() {
+        let readouts = rows::<6>(py, "esg", esg)?;
+        if readouts.len() != columns.len() {
+            let e = Error::Shape {
+                arg: "esg",
+                expected: format!("{} rows (as t)", columns.len()),
+                found: format!("{} rows", readouts.len()),
+            };
+            return Err(to_py(py, &e));
+        }
+        let Some(r) = esg_reference else {
+            let e = Error::invalid(
+                "esg_reference",
+                "the ESG navigator needs the readout at the initial time",
+            );
+            return Err(to_py(py, &e));
+        };
+        navigator
+            .set_esg_reference(
+                &Vector3::new(r[0], r[1], r[2]),
+                &Vector3::new(r[3], r[4], r[5]),
+            )
+            .map_err(|e| to_py(py, &e))?;
+        columns.esg = Some(readouts);
+    }
     navigate_into_arrays(py, &mut navigator, &columns, means, out)
 }
 
