@@ -323,3 +323,30 @@ def test_route_from_the_config_gives_guidance_columns(flight, tmp_path):
     assert (
         result.returncode == 2 and "[[waypoint]] 0" in result.stderr and "lat_deg" in result.stderr
     )
+
+
+def test_esg_navigator_from_files(flight, tmp_path):
+    """``--mechanization esg --esg esg.csv`` (the simulator's readouts, ideal here): the attitude
+    from the two spin axes, the accelerometers through the inertial-frame mechanization."""
+    _, out = flight
+    nav_csv = tmp_path / "nav.csv"
+    args = [
+        "navigate",
+        out / "imu.csv",
+        "--init",
+        out / "truth.csv",
+        "-o",
+        nav_csv,
+        "--mechanization",
+        "esg",
+    ]
+    result = run(*args, "--esg", out / "esg.csv")
+    assert result.returncode == 0, result.stderr
+    position, velocity, attitude = _errors(nav_csv, out / "truth.csv")
+    # Measured 4.8e-3 m, 2.0e-5 m/s, 5.5e-10 deg (the NED navigator: 6.0e-3 m, 2.6e-5 m/s).
+    assert position < 0.02 and velocity < 1e-4 and attitude < 1e-6
+    assert run(*args).returncode == 2  # --esg missing
+    lines = (out / "esg.csv").read_text().splitlines()
+    short = _write(tmp_path / "short-esg.csv", lines[:1000] + lines[1001:])
+    result = run(*args, "--esg", short)
+    assert result.returncode == 1 and "no ESG readout" in result.stderr, result.stderr

@@ -199,14 +199,23 @@ def _navigate(args: argparse.Namespace) -> int:
         if getattr(args, name) is not None
     }
     config = replace(run.navigation, **options)
-    if config.mechanization == "esg":
+    esg = None
+    if (config.mechanization == "esg") != (args.esg is not None):
         print(
-            "schuler navigate: the ESG navigator takes its attitude from spin-axis readouts; "
-            "the --esg FILE option is not implemented yet: use "
-            "schuler.navigation.navigate(..., mechanization='esg', esg=..., esg_reference=...)",
+            "schuler navigate: --mechanization esg and --esg FILE go together (the ESG navigator "
+            "takes its attitude from the spin-axis readouts)",
             file=sys.stderr,
         )
         return 2
+    if args.esg is not None:
+        table = np.loadtxt(args.esg, delimiter=",", skiprows=1, ndmin=2)
+        if table.shape[1] != 7:
+            print(
+                f"schuler navigate: {args.esg}: need columns t,a_x,a_y,a_z,b_x,b_y,b_z",
+                file=sys.stderr,
+            )
+            return 2
+        esg = (table[:, 0], table[:, 1:7])
     if config.vertical == "hold" and config.hold_height is None:
         if initial is not None:
             config = replace(config, hold_height=float(initial[3]))
@@ -251,6 +260,7 @@ def _navigate(args: argparse.Namespace) -> int:
             parameters=not args.no_parameters,
             route=[(w.lat, w.lon, w.name or None) for w in run.route],
             capture_radius=run.capture_radius,
+            esg=esg,
             altitude=altitude,
             progress=lambda rows, done, total: bar.update(done),
         )
@@ -468,6 +478,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--reference-height", type=float, default=None, help="constant reference altitude [m]"
     )
     nav.add_argument("--baro", metavar="FILE", default=None, help="altitude CSV (t,h_baro)")
+    nav.add_argument(
+        "--esg",
+        metavar="FILE",
+        default=None,
+        help="with --mechanization esg: the spin axes in the body frame, CSV "
+        "t,a_x,a_y,a_z,b_x,b_y,b_z, a row at the initial time and one per IMU sample (the "
+        "simulator's esg.csv)",
+    )
     nav.add_argument(
         "--rate-model",
         choices=["sampled", "mean"],

@@ -321,6 +321,7 @@ def navigate_file(
     parameters: bool = True,
     route: Sequence[tuple[float, float, str | None]] | None = None,
     capture_radius: float = 0.0,
+    esg: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> dict[str, Any]:
     """Navigate an IMU file into a navigation CSV, block by block in Rust (memory flat in the
     file's length); ``initial`` None takes the file header's (PSINS). ``altitude = (t, h)`` feeds
@@ -330,7 +331,8 @@ def navigate_file(
     exact). With ``parameters`` the CSV carries the navigation and guidance parameters as more
     columns (:func:`parameter_columns`; angles in degrees), against ``route`` (``(lat, lon,
     name)`` waypoints in radians) when given. ``progress(rows, bytes_read, file_bytes)`` is
-    called per block.
+    called per block. ``esg = (t, axes)`` are the ESG readouts (``axes`` ``(m, 6)``: ``a_b``,
+    ``b_b``) for ``mechanization="esg"``: one at the initial time and one at every sample's time.
     Returns a summary (rows read, samples used and skipped, updates written, warnings, final
     state). Rows written before an error stay in the CSV as whole lines."""
     cfg = config if config is not None else Config()
@@ -359,6 +361,12 @@ def navigate_file(
             parameters,
             [(float(a), float(b), n) for a, b, n in route] if route else None,
             capture_radius,
+            None
+            if esg is None
+            else (
+                np.ascontiguousarray(esg[0], dtype=np.float64),
+                np.ascontiguousarray(np.asarray(esg[1], np.float64).reshape(-1, 6)),
+            ),
         )
     )
 

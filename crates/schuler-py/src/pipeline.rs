@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use numpy::PyReadonlyArray1;
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -40,6 +40,25 @@ fn nav_row(s: &NavState) -> NavRow {
         roll,
         pitch,
         heading,
+    }
+}
+
+/// ESG spin-axis readouts `(a_b, b_b)` by time, read in order; a sample needs the readout at
+/// its own time (to 1 ns).
+struct EsgSeries {
+    t: Vec<f64>,
+    axes: Vec<[f64; 6]>,
+    cursor: usize,
+}
+
+impl EsgSeries {
+    /// The index of the readout at `t`, searching forward from the last one found.
+    fn find(&mut self, t: f64) -> Option<usize> {
+        while self.cursor < self.t.len() && self.t[self.cursor] < t - 1e-9 {
+            self.cursor += 1;
+        }
+        (self.cursor < self.t.len() && (self.t[self.cursor] - t).abs() <= 1e-9)
+            .then_some(self.cursor)
     }
 }
 
@@ -85,7 +104,7 @@ impl AltitudeSeries {
 /// vertical channel on an external altitude. `progress(rows, bytes, total_bytes)` is called
 /// after every block. Returns a summary dict.
 #[pyfunction]
-#[pyo3(signature = (imu_path, out_path, initial, config, calibration=None, read=None, altitude=None, progress=None, block_rows=DEFAULT_BLOCK_ROWS, parameters=true, route=None, capture_radius=0.0))]
+#[pyo3(signature = (imu_path, out_path, initial, config, calibration=None, read=None, altitude=None, progress=None, block_rows=DEFAULT_BLOCK_ROWS, parameters=true, route=None, capture_radius=0.0, esg=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn navigate_file<'py>(
     py: Python<'py>,
@@ -101,6 +120,7 @@ pub fn navigate_file<'py>(
     parameters: bool,
     route: Option<Vec<(f64, f64, Option<String>)>>,
     capture_radius: f64,
+    esg: Option<(PyReadonlyArray1<'py, f64>, PyReadonlyArray2<'py, f64>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config_from_dict(py, config)?;
     let compensation = compensation_from_dict(py, calibration)?;
@@ -124,7 +144,37 @@ pub fn navigate_file<'py>(
             )))
         }
     };
-    let navigator = Navigator::new(initial, config, compensation).map_err(|e| to_py(py, &e))?;
+    let mut navigator = Navigator::new(initial, config, compensation).map_err(|e| to_py(py, &e))?;
+    let esg = match esg {
+        Some((t, axes)) => {
+            let mut series = EsgSeries {
+                t: t.as_slice()?.to_vec(),
+                axes: crate::convert::rows::<6>(py, "esg", &axes)?.to_vec(),
+                cursor: 0,
+            };
+            if series.t.len() != series.axes.len() || series.t.is_empty() {
+                return Err(PyValueError::new_err(
+                    "esg: need equal, non-empty t and (n, 6) readout columns",
+                ));
+            }
+            let Some(first) = series.find(initial.t) else {
+                return Err(PyValueError::new_err(format!(
+                    "esg: no readout at the initial time {} s (the spin axes' inertial directions \
+                     are fixed from it)",
+                    initial.t
+                )));
+            };
+            let r = series.axes[first];
+            navigator
+                .set_esg_reference(
+                    &Vector3::new(r[0], r[1], r[2]),
+                    &Vector3::new(r[3], r[4], r[5]),
+                )
+                .map_err(|e| to_py(py, &e))?;
+            Some(series)
+        }
+        None => None,
+    };
     let altitude = match altitude {
         Some((t, h)) => {
             let (t, h) = (t.as_slice()?.to_vec(), h.as_slice()?.to_vec());
@@ -161,6 +211,7 @@ pub fn navigate_file<'py>(
         navigator,
         guidance,
         altitude,
+        esg,
         rates: RateIncrements::new(rate_model(read)?, initial.t),
         kind,
         t0: initial.t,
@@ -414,6 +465,7 @@ struct Stage {
     navigator: Navigator,
     guidance: Option<Guidance>,
     altitude: Option<AltitudeSeries>,
+    esg: Option<EsgSeries>,
     rates: RateIncrements,
     kind: ImuKind,
     t0: f64,
@@ -438,12 +490,24 @@ impl Stage {
                 ImuKind::Rates => self.rates.increments(t, &gyro, &accel),
                 _ => (gyro, accel),
             };
-            let result = match self.altitude.as_mut() {
-                Some(series) => {
+            let result = match (self.esg.as_mut(), self.altitude.as_mut()) {
+                (Some(esg), _) => match esg.find(t) {
+                    Some(j) => {
+                        let r = esg.axes[j];
+                        let a_b = Vector3::new(r[0], r[1], r[2]);
+                        let b_b = Vector3::new(r[3], r[4], r[5]);
+                        self.navigator.step_esg_at(t, &dv, &a_b, &b_b)
+                    }
+                    None => Err(schuler::Error::invalid(
+                        "esg",
+                        format!("no ESG readout at the sample time {t} s"),
+                    )),
+                },
+                (None, Some(series)) => {
                     let h = series.at(t);
                     self.navigator.step_at_with_altitude(t, &dtheta, &dv, h)
                 }
-                None => self.navigator.step_at(t, &dtheta, &dv),
+                (None, None) => self.navigator.step_at(t, &dtheta, &dv),
             };
             self.used += 1;
             match result {
