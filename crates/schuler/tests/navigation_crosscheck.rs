@@ -5,8 +5,8 @@
 //! `navigation_esg.rs` and `tests/test_crosscheck.py` (from the files).
 //!
 //! Measured (`cargo test -p schuler --release --test navigation_crosscheck -- --nocapture`):
-//! horizontal 7.4e-4 m (NED), 7.4e-4 m (wander), 2.9e-4 m (inertial); attitude 1.4e-8,
-//! 1.1e-8, 3.7e-9 deg; NED-wander 9.3e-5 m, NED-inertial 1.3e-2 m (the free vertical
+//! largest N/E errors 3.5e-4/6.6e-4 m (NED), 3.3e-4/6.7e-4 m (wander), 2.3e-4/1.8e-4 m
+//! (inertial); attitude 1.4e-8, 1.1e-8, 3.7e-9 deg; NED-wander 9.3e-5 m, NED-inertial 1.3e-2 m (the free vertical
 //! channels: D 1.6e-2 m for NED and wander, 3.1e-3 m for inertial).
 
 mod common;
