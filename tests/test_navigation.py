@@ -328,3 +328,23 @@ def test_esg_navigator_from_python_equals_the_inertial_one_with_ideal_readouts()
             esg_reference=sim.initial_aiding[1:7],
         )
     assert info.value.arg == "a_b" and info.value.index == 100
+
+
+def test_esg_streaming_equals_the_batch_call():
+    sim = simulate(FLIGHT, rate_hz=50.0)
+    reference = sim.initial_aiding[1:7]
+    batch = navigation.navigate(
+        sim.t,
+        sim.dtheta,
+        sim.dv,
+        sim.initial,
+        mechanization="esg",
+        esg=sim.esg,
+        esg_reference=reference,
+    )
+    nav = navigation.Navigator(sim.initial, mechanization="esg", esg_reference=reference)
+    parts = [
+        nav.push(sim.t[a:b], sim.dtheta[a:b], sim.dv[a:b], esg=sim.esg[a:b]).states()
+        for a, b in [(0, 777), (777, 778), (778, len(sim.t))]
+    ]
+    assert np.array_equal(np.concatenate(parts), batch.states())

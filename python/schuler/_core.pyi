@@ -139,6 +139,9 @@ def navigate_ned(
     altitude: _A | None = None,
     counts: bool = False,
     means: bool = True,
+    out: tuple[_A, _A] | None = None,
+    esg: _A | None = None,
+    esg_reference: list[float] | None = None,
 ) -> tuple[_A, _A]: ...
 
 class NavigatorCore:
@@ -147,9 +150,16 @@ class NavigatorCore:
         initial: list[float],
         config: dict[str, object],
         calibration: dict[str, object] | None = None,
+        esg_reference: list[float] | None = None,
     ) -> None: ...
     def push(
-        self, t: _A, dtheta: _A, dv: _A, altitude: _A | None = None, counts: bool = False
+        self,
+        t: _A,
+        dtheta: _A,
+        dv: _A,
+        altitude: _A | None = None,
+        counts: bool = False,
+        esg: _A | None = None,
     ) -> tuple[_A, _A]: ...
     def state(self) -> list[float]: ...
     @property
@@ -181,5 +191,19 @@ def navigate_file(
     altitude: tuple[_A, _A] | None = None,
     progress: Callable[[int, int, int | None], None] | None = None,
     block_rows: int = 65536,
+    parameters: bool = True,
+    route: list[tuple[float, float, str | None]] | None = None,
+    capture_radius: float = 0.0,
+    esg: tuple[_A, _A] | None = None,
 ) -> dict[str, object]: ...
 def imu_file_info(imu_path: str, read: dict[str, object] | None = None) -> dict[str, object]: ...
+def nav_parameters(
+    states: _A,
+    means: _A,
+    initial: list[float],
+    route: list[tuple[float, float, str | None]] | None = None,
+    capture_radius: float = 0.0,
+) -> _A: ...
+def parameter_columns() -> tuple[list[str], list[str]]: ...
+def double_vector_attitude(rows: _A) -> _A: ...
+def double_vector_covariance(rows: _A) -> _A: ...

@@ -301,6 +301,7 @@ def _crosscheck(args: argparse.Namespace) -> int:
         config,
         mechanizations=args.mechanizations,
         out_dir=args.output,
+        esg=args.esg,
         calibration=run.calibration,
         format=args.format or run.input_format,
         axes=args.axes or run.axes,
@@ -525,6 +526,9 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         default=None,
         help="which navigators, the first the reference (default: all the core offers)",
+    )
+    cc.add_argument(
+        "--esg", metavar="FILE", default=None, help="ESG readouts: adds the ESG navigator"
     )
     cc.add_argument("-o", "--output", default=None, help="keep the navigation CSVs here")
     cc.add_argument("--plot", metavar="PNG", default=None, help="plot the differences")

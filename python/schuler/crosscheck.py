@@ -128,12 +128,20 @@ def crosscheck(
     config: navigation.Config | None = None,
     mechanizations: list[str] | None = None,
     out_dir: str | Path | None = None,
+    esg: str | Path | None = None,
     **file_options: object,
 ) -> CrossCheck:
-    """Navigate the IMU file with each mechanization (default: every one the core offers) and
-    compare each with the first. ``out_dir`` keeps the navigation CSVs (``nav-NAME.csv``);
+    """Navigate the IMU file with each mechanization (default: every one the core offers, and
+    the electrostatic-gyro navigator too when the readouts file ``esg`` is given) and compare
+    each with the first. ``out_dir`` keeps the navigation CSVs (``nav-NAME.csv``);
     ``file_options`` go to :func:`schuler.navigation.navigate_file`."""
-    names = mechanizations or available_mechanizations()
+    names = list(mechanizations or available_mechanizations())
+    readouts = None
+    if esg is not None:
+        table = np.loadtxt(esg, delimiter=",", skiprows=1, ndmin=2)
+        readouts = (table[:, 0], table[:, 1:7])
+        if "esg" not in names:
+            names.append("esg")
     base = config if config is not None else navigation.Config()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(out_dir) if out_dir is not None else Path(tmp)
@@ -147,6 +155,7 @@ def crosscheck(
                 initial,
                 replace(base, mechanization=name),  # type: ignore[arg-type]
                 parameters=False,
+                esg=readouts if name == "esg" else None,
                 **file_options,  # type: ignore[arg-type]
             )
             result.solutions[name] = read_navigation_csv(path)

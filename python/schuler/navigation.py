@@ -244,6 +244,7 @@ class Navigator:
         initial: ArrayLike,
         config: Config | None = None,
         calibration: Calibration | None = None,
+        esg_reference: ArrayLike | None = None,
         **options: Any,
     ) -> None:
         self.config = _config(config, options)
@@ -254,6 +255,9 @@ class Navigator:
             _initial(initial),
             self.config.to_core(),
             calibration.to_core() if calibration is not None else None,
+            None
+            if esg_reference is None
+            else [float(x) for x in np.asarray(esg_reference).ravel()],
         )
 
     def push(
@@ -263,12 +267,19 @@ class Navigator:
         dv: ArrayLike,
         altitude: ArrayLike | None = None,
         counts: bool = False,
+        esg: ArrayLike | None = None,
     ) -> Solution:
         """Take samples ``(n, 3)`` (or one sample ``(3,)``) ending at ``t``; returns the updates
         they complete (possibly none). On bad input the rows before the bad one are taken, and
-        the exception's ``index`` is the bad row in this block."""
+        the exception's ``index`` is the bad row in this block. The ESG navigator takes the
+        spin-axis readouts ``esg`` ``(n, 6)`` (and ``esg_reference`` at construction)."""
         t_rows, d_theta, d_v, h = _columns(t, dtheta, dv, altitude, counts)
-        states, means = call(self._core.push, (t_rows.shape[0],), t_rows, d_theta, d_v, h, counts)
+        readouts = None
+        if esg is not None:
+            readouts = np.ascontiguousarray(np.asarray(esg, np.float64).reshape(-1, 6))
+        states, means = call(
+            self._core.push, (t_rows.shape[0],), t_rows, d_theta, d_v, h, counts, readouts
+        )
         return Solution.from_core(states, means)
 
     @property

@@ -550,17 +550,26 @@ pub struct NavigatorCore {
 #[pymethods]
 impl NavigatorCore {
     #[new]
-    #[pyo3(signature = (initial, config, calibration=None))]
+    #[pyo3(signature = (initial, config, calibration=None, esg_reference=None))]
     fn new(
         py: Python<'_>,
         initial: [f64; 11],
         config: &Bound<'_, PyDict>,
         calibration: Option<&Bound<'_, PyDict>>,
+        esg_reference: Option<[f64; 6]>,
     ) -> PyResult<Self> {
         let config = config_from_dict(py, config)?;
         let compensation = compensation_from_dict(py, calibration)?;
-        let navigator = Navigator::new(state_from_array(initial), config, compensation)
+        let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
             .map_err(|e| to_py(py, &e))?;
+        if let Some(r) = esg_reference {
+            navigator
+                .set_esg_reference(
+                    &Vector3::new(r[0], r[1], r[2]),
+                    &Vector3::new(r[3], r[4], r[5]),
+                )
+                .map_err(|e| to_py(py, &e))?;
+        }
         Ok(NavigatorCore { navigator })
     }
 
@@ -568,7 +577,8 @@ impl NavigatorCore {
     /// block completed. On an error the rows before the bad one have been taken (the
     /// navigator is at the state after the last good row) and their updates are lost to the
     /// caller; the exception's index is the bad row within the block.
-    #[pyo3(signature = (t, dtheta, dv, altitude=None, counts=false))]
+    #[pyo3(signature = (t, dtheta, dv, altitude=None, counts=false, esg=None))]
+    #[allow(clippy::too_many_arguments)]
     fn push<'py>(
         &mut self,
         py: Python<'py>,
@@ -577,8 +587,21 @@ impl NavigatorCore {
         dv: PyReadonlyArray2<'_, f64>,
         altitude: Option<PyReadonlyArray2<'_, f64>>,
         counts: bool,
+        esg: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<StatesAndMeans<'py>> {
-        let columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
+        let mut columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
+        if let Some(esg) = esg.as_ref() {
+            let readouts = rows::<6>(py, "esg", esg)?;
+            if readouts.len() != columns.len() {
+                let e = Error::Shape {
+                    arg: "esg",
+                    expected: format!("{} rows (as t)", columns.len()),
+                    found: format!("{} rows", readouts.len()),
+                };
+                return Err(to_py(py, &e));
+            }
+            columns.esg = Some(readouts);
+        }
         navigate_into_arrays(py, &mut self.navigator, &columns, true, None)
     }
 
