@@ -20,11 +20,11 @@ use schuler::navigation::{
 };
 use schuler::rotation::{attitude_matrix, dcm_from_quat, quat_from_dcm};
 use schuler::sim::from_truth::TruthFit;
-use schuler::sim::trajectory::{position_rate, InitialState, Overlay, Segment, Trajectory};
+use schuler::sim::trajectory::{position_rate, InitialState, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
 use schuler::Error;
 
-use common::{MaxErrors, Profile};
+use common::{manoeuvres, MaxErrors, Profile};
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
@@ -482,86 +482,6 @@ fn navigation_groves_profile_1_from_truth() {
 // ---------------------------------------------------------------------------------------------
 // (4) A manoeuvring profile: the algorithm choices compared
 // ---------------------------------------------------------------------------------------------
-
-fn manoeuvres(vibration: bool) -> Trajectory {
-    let initial = InitialState {
-        lat: deg(40.0),
-        lon: deg(-3.7),
-        h: 800.0,
-        v_n: Vector3::new(0.0, 0.0, 0.0),
-        heading: deg(20.0),
-        pitch: deg(1.0),
-        roll: 0.0,
-    };
-    let segments = [
-        Segment::Hold { duration: 20.0 },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: 2.0,
-        },
-        Segment::Turn {
-            duration: 45.0,
-            rate: deg(4.0),
-        },
-        Segment::Climb {
-            duration: 20.0,
-            flight_path_angle: deg(8.0),
-        },
-        Segment::Hold { duration: 60.0 },
-        Segment::Straight { duration: 20.0 },
-        Segment::Turn {
-            duration: 60.0,
-            rate: deg(-3.0),
-        },
-        Segment::Accelerate {
-            duration: 40.0,
-            acceleration: 1.0,
-        },
-        Segment::Roll {
-            duration: 10.0,
-            angle: deg(20.0),
-        },
-        Segment::Pitch {
-            duration: 10.0,
-            angle: deg(5.0),
-        },
-        Segment::Hold { duration: 80.0 },
-        Segment::Climb {
-            duration: 25.0,
-            flight_path_angle: deg(-6.0),
-        },
-        Segment::Straight { duration: 30.0 },
-        Segment::Turn {
-            duration: 90.0,
-            rate: deg(2.0),
-        },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: -1.5,
-        },
-        Segment::Hold { duration: 30.0 },
-    ];
-    let overlays: Vec<Overlay> = if vibration {
-        vec![
-            Overlay::Coning {
-                half_angle: deg(0.05),
-                frequency_hz: 8.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-            Overlay::Sculling {
-                angular_amplitude: deg(0.05),
-                linear_amplitude: 2e-3,
-                frequency_hz: 6.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-        ]
-    } else {
-        vec![]
-    };
-    Trajectory::new(initial, &segments, &overlays).expect("trajectory")
-}
 
 #[test]
 fn navigation_manoeuvres_ten_minutes_by_algorithm() {

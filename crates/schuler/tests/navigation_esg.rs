@@ -13,14 +13,9 @@ use nalgebra::{Matrix3, Vector3};
 use schuler::navigation::{Compensation, Mechanization, NavConfig, NavState, Navigator};
 use schuler::rotation::{dcm_from_quat, rotvec_from_dcm};
 use schuler::sim::aiding::{EsgRotors, EsgSim};
-use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
 use schuler::sim::TruthState;
 
-use common::MaxErrors;
-
-fn deg(x: f64) -> f64 {
-    x.to_radians()
-}
+use common::{manoeuvres, MaxErrors};
 
 fn truth_of(s: &NavState) -> TruthState {
     TruthState {
@@ -38,68 +33,6 @@ fn config(mechanization: Mechanization) -> NavConfig {
         mechanization,
         ..NavConfig::default()
     }
-}
-
-/// The 10-minute manoeuvring profile of `tests/navigation.rs`, without vibration.
-fn manoeuvres() -> Trajectory {
-    let initial = InitialState {
-        lat: deg(40.0),
-        lon: deg(-3.7),
-        h: 800.0,
-        v_n: Vector3::new(0.0, 0.0, 0.0),
-        heading: deg(20.0),
-        pitch: deg(1.0),
-        roll: 0.0,
-    };
-    let segments = [
-        Segment::Hold { duration: 20.0 },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: 2.0,
-        },
-        Segment::Turn {
-            duration: 45.0,
-            rate: deg(4.0),
-        },
-        Segment::Climb {
-            duration: 20.0,
-            flight_path_angle: deg(8.0),
-        },
-        Segment::Hold { duration: 60.0 },
-        Segment::Straight { duration: 20.0 },
-        Segment::Turn {
-            duration: 60.0,
-            rate: deg(-3.0),
-        },
-        Segment::Accelerate {
-            duration: 40.0,
-            acceleration: 1.0,
-        },
-        Segment::Roll {
-            duration: 10.0,
-            angle: deg(20.0),
-        },
-        Segment::Pitch {
-            duration: 10.0,
-            angle: deg(5.0),
-        },
-        Segment::Hold { duration: 80.0 },
-        Segment::Climb {
-            duration: 25.0,
-            flight_path_angle: deg(-6.0),
-        },
-        Segment::Straight { duration: 30.0 },
-        Segment::Turn {
-            duration: 90.0,
-            rate: deg(2.0),
-        },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: -1.5,
-        },
-        Segment::Hold { duration: 30.0 },
-    ];
-    Trajectory::new(initial, &segments, &[]).expect("trajectory")
 }
 
 /// Two rotors about 58 deg apart, neither along a body axis.
@@ -128,7 +61,7 @@ fn esg_navigator(initial: &TruthState, esg: &mut EsgSim) -> Navigator {
 
 #[test]
 fn ideal_readouts_equal_the_inertial_navigator_with_exact_gyros() {
-    let trajectory = manoeuvres();
+    let trajectory = manoeuvres(false);
     let initial = trajectory.initial_truth();
     let mut esg_sim = EsgSim::new(rotors(0.0)).unwrap();
     let mut esg = esg_navigator(&initial, &mut esg_sim);
@@ -187,7 +120,7 @@ fn ideal_readouts_equal_the_inertial_navigator_with_exact_gyros() {
 #[test]
 fn readout_noise_gives_the_double_vector_covariance() {
     let sigma = 2e-5;
-    let trajectory = manoeuvres();
+    let trajectory = manoeuvres(false);
     let initial = trajectory.initial_truth();
     // The reference from an ideal initial readout (the alignment), then noisy readouts.
     let mut clean = EsgSim::new(rotors(0.0)).unwrap();
@@ -239,7 +172,7 @@ fn readout_noise_gives_the_double_vector_covariance() {
 fn bad_readouts_and_wrong_paths_are_named_errors() {
     assert_eq!("esg".parse::<Mechanization>().unwrap(), Mechanization::Esg);
     assert_eq!(Mechanization::Esg.to_string(), "esg");
-    let trajectory = manoeuvres();
+    let trajectory = manoeuvres(false);
     let initial = trajectory.initial_truth();
     let mut sim = EsgSim::new(rotors(0.0)).unwrap();
     let (a0, b0) = sim.readout(initial.t, &initial);

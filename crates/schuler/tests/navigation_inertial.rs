@@ -20,10 +20,10 @@ use schuler::navigation::{
     NavConfig, NavState, Navigator, PositionUpdate, Vertical,
 };
 use schuler::rotation::{attitude_matrix, dcm_from_quat, quat_from_dcm, rotvec_from_dcm};
-use schuler::sim::trajectory::{InitialState, Overlay, Segment, Trajectory};
+use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
 
-use common::MaxErrors;
+use common::{manoeuvres, MaxErrors};
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
@@ -208,87 +208,6 @@ fn inertial_one_hour_at_rest_agrees_with_ned() {
 // ---------------------------------------------------------------------------------------------
 // (2) Manoeuvres: turns, climbs and accelerations
 // ---------------------------------------------------------------------------------------------
-
-/// The 10-minute manoeuvring profile of `tests/navigation.rs`.
-fn manoeuvres(vibration: bool) -> Trajectory {
-    let initial = InitialState {
-        lat: deg(40.0),
-        lon: deg(-3.7),
-        h: 800.0,
-        v_n: Vector3::new(0.0, 0.0, 0.0),
-        heading: deg(20.0),
-        pitch: deg(1.0),
-        roll: 0.0,
-    };
-    let segments = [
-        Segment::Hold { duration: 20.0 },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: 2.0,
-        },
-        Segment::Turn {
-            duration: 45.0,
-            rate: deg(4.0),
-        },
-        Segment::Climb {
-            duration: 20.0,
-            flight_path_angle: deg(8.0),
-        },
-        Segment::Hold { duration: 60.0 },
-        Segment::Straight { duration: 20.0 },
-        Segment::Turn {
-            duration: 60.0,
-            rate: deg(-3.0),
-        },
-        Segment::Accelerate {
-            duration: 40.0,
-            acceleration: 1.0,
-        },
-        Segment::Roll {
-            duration: 10.0,
-            angle: deg(20.0),
-        },
-        Segment::Pitch {
-            duration: 10.0,
-            angle: deg(5.0),
-        },
-        Segment::Hold { duration: 80.0 },
-        Segment::Climb {
-            duration: 25.0,
-            flight_path_angle: deg(-6.0),
-        },
-        Segment::Straight { duration: 30.0 },
-        Segment::Turn {
-            duration: 90.0,
-            rate: deg(2.0),
-        },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: -1.5,
-        },
-        Segment::Hold { duration: 30.0 },
-    ];
-    let overlays: Vec<Overlay> = if vibration {
-        vec![
-            Overlay::Coning {
-                half_angle: deg(0.05),
-                frequency_hz: 8.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-            Overlay::Sculling {
-                angular_amplitude: deg(0.05),
-                linear_amplitude: 2e-3,
-                frequency_hz: 6.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-        ]
-    } else {
-        vec![]
-    };
-    Trajectory::new(initial, &segments, &overlays).expect("trajectory")
-}
 
 #[test]
 fn inertial_manoeuvres_agree_with_ned() {

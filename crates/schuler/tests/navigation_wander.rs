@@ -19,11 +19,10 @@ use schuler::navigation::{
     EarthTerms, ImuSeries, Mechanization, NavConfig, NavState, Navigator, Vertical,
 };
 use schuler::rotation::{dcm_from_quat, quat_from_dcm, rotvec_from_dcm};
-use schuler::sim::trajectory::{InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
 use schuler::Error;
 
-use common::{angle_diff, MaxErrors};
+use common::{angle_diff, manoeuvres, MaxErrors};
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
@@ -83,88 +82,6 @@ impl EcefErrors {
 // ---------------------------------------------------------------------------------------------
 // (1) The simulator's manoeuvres, NED and wander on the same data
 // ---------------------------------------------------------------------------------------------
-
-/// The 10 minutes of turns, climbs, accelerations, rolls and pitches of `tests/navigation.rs`
-/// (`manoeuvres`), at 40 deg N, optionally with coning and sculling vibration.
-fn manoeuvres(vibration: bool) -> Trajectory {
-    let initial = InitialState {
-        lat: deg(40.0),
-        lon: deg(-3.7),
-        h: 800.0,
-        v_n: Vector3::zeros(),
-        heading: deg(20.0),
-        pitch: deg(1.0),
-        roll: 0.0,
-    };
-    let segments = [
-        Segment::Hold { duration: 20.0 },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: 2.0,
-        },
-        Segment::Turn {
-            duration: 45.0,
-            rate: deg(4.0),
-        },
-        Segment::Climb {
-            duration: 20.0,
-            flight_path_angle: deg(8.0),
-        },
-        Segment::Hold { duration: 60.0 },
-        Segment::Straight { duration: 20.0 },
-        Segment::Turn {
-            duration: 60.0,
-            rate: deg(-3.0),
-        },
-        Segment::Accelerate {
-            duration: 40.0,
-            acceleration: 1.0,
-        },
-        Segment::Roll {
-            duration: 10.0,
-            angle: deg(20.0),
-        },
-        Segment::Pitch {
-            duration: 10.0,
-            angle: deg(5.0),
-        },
-        Segment::Hold { duration: 80.0 },
-        Segment::Climb {
-            duration: 25.0,
-            flight_path_angle: deg(-6.0),
-        },
-        Segment::Straight { duration: 30.0 },
-        Segment::Turn {
-            duration: 90.0,
-            rate: deg(2.0),
-        },
-        Segment::Accelerate {
-            duration: 30.0,
-            acceleration: -1.5,
-        },
-        Segment::Hold { duration: 30.0 },
-    ];
-    let overlays: Vec<Overlay> = if vibration {
-        vec![
-            Overlay::Coning {
-                half_angle: deg(0.05),
-                frequency_hz: 8.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-            Overlay::Sculling {
-                angular_amplitude: deg(0.05),
-                linear_amplitude: 2e-3,
-                frequency_hz: 6.0,
-                start: 0.0,
-                end: f64::INFINITY,
-            },
-        ]
-    } else {
-        vec![]
-    };
-    Trajectory::new(initial, &segments, &overlays).expect("trajectory")
-}
 
 /// Errors of the NED and the wander navigator against the truth, and their difference.
 fn fly_both(

@@ -17,6 +17,7 @@ use schuler::rotation::{
     attitude_matrix, quat_conjugate, quat_from_dcm, quat_multiply, rotvec_from_quat,
 };
 use schuler::sim::from_truth::TruthFit;
+use schuler::sim::trajectory::{InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::TruthState;
 
 /// Difference of two angles wrapped into `(-pi, pi]`.
@@ -242,4 +243,87 @@ impl MaxErrors {
             self.north, self.east, self.down, self.velocity, self.attitude_deg, self.compared
         )
     }
+}
+
+/// Ten minutes of turns, climbs, accelerations, a roll and a pitch manoeuvre from 40 deg N
+/// (the tests' common manoeuvring profile), with 0.05 deg coning at 8 Hz and sculling at 6 Hz
+/// on top when `vibration`.
+pub fn manoeuvres(vibration: bool) -> Trajectory {
+    let initial = InitialState {
+        lat: f64::to_radians(40.0),
+        lon: f64::to_radians(-3.7),
+        h: 800.0,
+        v_n: Vector3::new(0.0, 0.0, 0.0),
+        heading: f64::to_radians(20.0),
+        pitch: f64::to_radians(1.0),
+        roll: 0.0,
+    };
+    let segments = [
+        Segment::Hold { duration: 20.0 },
+        Segment::Accelerate {
+            duration: 30.0,
+            acceleration: 2.0,
+        },
+        Segment::Turn {
+            duration: 45.0,
+            rate: f64::to_radians(4.0),
+        },
+        Segment::Climb {
+            duration: 20.0,
+            flight_path_angle: f64::to_radians(8.0),
+        },
+        Segment::Hold { duration: 60.0 },
+        Segment::Straight { duration: 20.0 },
+        Segment::Turn {
+            duration: 60.0,
+            rate: f64::to_radians(-3.0),
+        },
+        Segment::Accelerate {
+            duration: 40.0,
+            acceleration: 1.0,
+        },
+        Segment::Roll {
+            duration: 10.0,
+            angle: f64::to_radians(20.0),
+        },
+        Segment::Pitch {
+            duration: 10.0,
+            angle: f64::to_radians(5.0),
+        },
+        Segment::Hold { duration: 80.0 },
+        Segment::Climb {
+            duration: 25.0,
+            flight_path_angle: f64::to_radians(-6.0),
+        },
+        Segment::Straight { duration: 30.0 },
+        Segment::Turn {
+            duration: 90.0,
+            rate: f64::to_radians(2.0),
+        },
+        Segment::Accelerate {
+            duration: 30.0,
+            acceleration: -1.5,
+        },
+        Segment::Hold { duration: 30.0 },
+    ];
+    let overlays: Vec<Overlay> = if vibration {
+        vec![
+            Overlay::Coning {
+                half_angle: f64::to_radians(0.05),
+                frequency_hz: 8.0,
+                start: 0.0,
+                end: f64::INFINITY,
+            },
+            Overlay::Sculling {
+                angular_amplitude: f64::to_radians(0.05),
+                linear_amplitude: 2e-3,
+                frequency_hz: 6.0,
+                start: 0.0,
+                end: f64::INFINITY,
+            },
+        ]
+    } else {
+        vec![]
+    };
+    Trajectory::new(initial, &segments, &overlays).expect("trajectory")
 }
