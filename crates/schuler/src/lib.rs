@@ -45,6 +45,7 @@ pub mod analysis;
 pub mod attitude;
 pub mod earth;
 pub mod error;
+pub mod init;
 pub mod navigation;
 pub mod rotation;
 pub mod sim;
