@@ -315,6 +315,52 @@ def _crosscheck(args: argparse.Namespace) -> int:
     return 0
 
 
+def _align(args: argparse.Namespace) -> int:
+    import json
+    import math
+
+    from .align import coarse_from_file
+
+    if args.method != "coarse":
+        print(
+            f"schuler align: --method {args.method} is not implemented yet (coarse is)",
+            file=sys.stderr,
+        )
+        return 2
+    window = None
+    if args.window:
+        try:
+            t0, t1 = (float(x) for x in args.window.split(":"))
+        except ValueError:
+            print(
+                f"schuler align: --window {args.window!r}: expected T0:T1 in seconds",
+                file=sys.stderr,
+            )
+            return 2
+        window = (t0, t1)
+    result = coarse_from_file(
+        args.imu,
+        math.radians(args.lat),
+        args.h,
+        window=window,
+        format=args.format,
+        axes=args.axes,
+    ).as_dict()
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"coarse alignment on {result['samples']} samples ({result['t0']:.2f}-"
+            f"{result['t1']:.2f} s):\n"
+            f"  roll    {result['roll_deg']:10.4f} deg  +- {result['roll_sigma_deg']:.4f}\n"
+            f"  pitch   {result['pitch_deg']:10.4f} deg  +- {result['pitch_sigma_deg']:.4f}\n"
+            f"  heading {result['heading_deg']:10.4f} deg  +- {result['heading_sigma_deg']:.4f}\n"
+            "(one sigma from the window's scatter; constant biases and drifts add "
+            "bias/g of tilt and drift_E/(Omega cos lat) of heading)"
+        )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``schuler`` and its subcommands."""
     parser = argparse.ArgumentParser(
@@ -533,6 +579,26 @@ def build_parser() -> argparse.ArgumentParser:
     cc.add_argument("-o", "--output", default=None, help="keep the navigation CSVs here")
     cc.add_argument("--plot", metavar="PNG", default=None, help="plot the differences")
     cc.set_defaults(func=_crosscheck)
+
+    al2 = sub.add_parser(
+        "align",
+        help="initial alignment of a static vehicle (levelling and gyrocompassing)",
+        description="Coarse alignment on a quiet window of an IMU file: roll and pitch from the "
+        "mean specific force, heading from the mean Earth rate (the double-vector solution), "
+        "with one-sigma uncertainties from the window's scatter.",
+        epilog="Example: schuler align lasergyro.imu.gz --lat 34.246 --lon 108.91 --h 380 "
+        "--window 600:900 --json",
+    )
+    al2.add_argument("imu", help="the IMU file (any format schuler navigate reads)")
+    al2.add_argument("--lat", type=float, required=True, help="latitude [deg]")
+    al2.add_argument("--lon", type=float, required=True, help="longitude [deg]")
+    al2.add_argument("--h", type=float, required=True, help="height [m]")
+    al2.add_argument("--method", choices=["coarse", "inertial", "fine"], default="coarse")
+    al2.add_argument("--window", default=None, metavar="T0:T1", help="seconds (default: all)")
+    al2.add_argument("--format", choices=["auto", "csv", "psins", "text"], default="auto")
+    al2.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
+    al2.add_argument("--json", action="store_true", help="one JSON object (degrees)")
+    al2.set_defaults(func=_align)
     return parser
 
 

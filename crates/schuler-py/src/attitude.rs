@@ -355,10 +355,25 @@ row_function!(
     }
 );
 
+row_function!(
+    /// Rows `(f_b, omega_b, lat, h)` (8 numbers) -> rows of the coarse-alignment `C_b^n`
+    /// (levelling and gyrocompassing of a static vehicle), row-major.
+    coarse_alignment, "means", [8] -> [9], |r| {
+        let a = schuler::init::coarse_alignment(
+            &Vector3::new(r[0], r[1], r[2]),
+            &Vector3::new(r[3], r[4], r[5]),
+            r[6],
+            r[7],
+        )?;
+        Ok(matrix_row_major(&a.c_nb))
+    }
+);
+
 /// Register the functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate_increments, m)?)?;
     m.add_function(wrap_pyfunction!(double_vector_attitude, m)?)?;
+    m.add_function(wrap_pyfunction!(coarse_alignment, m)?)?;
     m.add_function(wrap_pyfunction!(double_vector_covariance, m)?)?;
     m.add_function(wrap_pyfunction!(integrate_rates, m)?)?;
     m.add_function(wrap_pyfunction!(integrate_increments_rk, m)?)?;

@@ -624,6 +624,45 @@ fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
     Ok(options)
 }
 
+/// The whole IMU file as arrays (for analyses that need every sample at once, such as an
+/// alignment window): `t` (n,), `gyro`, `accel` (n, 3) in FRD, SI (increments, rates or counts
+/// multiplied out, as `kind` says), and `format`, `axes`, `kind`, `warnings`, `initial`.
+#[pyfunction]
+#[pyo3(signature = (imu_path, read=None))]
+pub fn read_imu_arrays<'py>(
+    py: Python<'py>,
+    imu_path: PathBuf,
+    read: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let options = read_options(read)?;
+    let records = py
+        .detach(|| schuler_io::read_imu_with(&imu_path, &options))
+        .map_err(|e| io_error(py, &e))?;
+    let d = PyDict::new(py);
+    let n = records.t.len();
+    let flat = |v: &[[f64; 3]]| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let a = numpy::ndarray::Array2::from_shape_vec((n, 3), v.concat())
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        Ok(numpy::PyArray2::from_owned_array(py, a))
+    };
+    d.set_item("t", numpy::PyArray1::from_slice(py, &records.t))?;
+    d.set_item("gyro", flat(&records.gyro)?)?;
+    d.set_item("accel", flat(&records.accel)?)?;
+    d.set_item("format", records.format.name())?;
+    d.set_item("axes", records.axes.name())?;
+    d.set_item("kind", kind_name(records.kind))?;
+    let warnings: Vec<String> = records.warnings.iter().map(|w| w.to_string()).collect();
+    d.set_item("warnings", warnings)?;
+    d.set_item(
+        "initial",
+        records
+            .initial
+            .as_ref()
+            .map(|row| crate::navigation::state_to_array(&state_of_row(row)).to_vec()),
+    )?;
+    Ok(d)
+}
+
 /// What an IMU file is, from its first lines: `format`, `axes`, `kind`, and the header's
 /// initial state (11 numbers) or None.
 #[pyfunction]
@@ -652,5 +691,6 @@ pub fn imu_file_info<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate_file, m)?)?;
     m.add_function(wrap_pyfunction!(imu_file_info, m)?)?;
+    m.add_function(wrap_pyfunction!(read_imu_arrays, m)?)?;
     Ok(())
 }

@@ -1,0 +1,139 @@
+"""Initial alignment of a static vehicle (seed: 初始对准): analytic coarse alignment.
+
+The means of the specific force and the angular rate over a quiet window give ``C_b^n`` by
+levelling and gyrocompassing (``schuler::init::coarse_alignment``, the double-vector solution).
+Its uncertainty comes from the window itself: the standard error of each mean, from the
+samples' scatter (``std / sqrt(n)``, which grows with any disturbance in the window), goes
+through the same first-order relations as a constant sensor error would
+(``coarse_alignment_limits``): ``sigma_roll, sigma_pitch = sigma_f / g`` and
+``sigma_heading^2 = (sigma_omega_E / (Omega cos L))^2 + (sigma_f_E tan L / g)^2``. White noise
+averages down as the window grows; constant biases and drifts do not, and set the limits of
+``coarse_alignment_limits`` whatever the window (they are not in this sigma). For quantised
+data (pulse counts with carried remainders) the scatter overstates the error of the mean, so the
+sigma is conservative there (on the PSINS laser-gyro file's quiet windows it reports 1.5-1.8 deg
+for headings within 0.3 deg of the nominal value).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import _core, earth, rotation
+from ._batch import FloatArray, call
+
+
+@dataclass(frozen=True)
+class Alignment:
+    """An alignment result (radians inside; ``as_dict`` gives the contract's degrees)."""
+
+    roll: float
+    pitch: float
+    heading: float
+    roll_sigma: float
+    pitch_sigma: float
+    heading_sigma: float
+    t0: float
+    t1: float
+    samples: int
+
+    def q_nb(self) -> FloatArray:
+        """``q_nb`` (scalar first) of the aligned attitude."""
+        return rotation.quat_from_dcm(
+            rotation.attitude_matrix(self.heading, self.pitch, self.roll).T
+        )
+
+    def as_dict(self) -> dict[str, float]:
+        """``roll_deg``, ``pitch_deg``, ``heading_deg`` (heading in [0, 360)), their one-sigma
+        ``*_sigma_deg``, the window ``t0``, ``t1`` [s] and the number of samples."""
+        d = asdict(self)
+        out = {}
+        for name in ("roll", "pitch", "heading"):
+            out[f"{name}_deg"] = math.degrees(d[name])
+        out["heading_deg"] %= 360.0
+        for name in ("roll", "pitch", "heading"):
+            out[f"{name}_sigma_deg"] = math.degrees(d[f"{name}_sigma"])
+        out.update(t0=self.t0, t1=self.t1, samples=self.samples)
+        return out
+
+
+def coarse(
+    t: FloatArray,
+    gyro: FloatArray,
+    accel: FloatArray,
+    lat: float,
+    h: float,
+    increments: bool = True,
+    window: tuple[float, float] | None = None,
+) -> Alignment:
+    """Coarse alignment on the samples of ``window`` (``(t0, t1)`` [s], default all):
+    ``gyro``/``accel`` ``(n, 3)`` are increments (divided by each interval) or, with
+    ``increments=False``, rates. Raises :class:`schuler.errors.SchulerError` naming ``f_b`` when
+    the window is not static, ``omega_b`` when gyrocompassing cannot work there."""
+    t = np.asarray(t, np.float64)
+    gyro = np.asarray(gyro, np.float64)
+    accel = np.asarray(accel, np.float64)
+    dt = np.diff(t, prepend=t[0] - (t[1] - t[0]) if len(t) > 1 else t[0] - 1.0)
+    rows = np.ones(len(t), bool) if window is None else (t > window[0]) & (t <= window[1])
+    n = int(rows.sum())
+    if n < 10:
+        raise ValueError(f"window {window}: {n} samples; an alignment needs at least 10")
+    scale = dt[rows, None] if increments else 1.0
+    w = gyro[rows] / scale
+    f = accel[rows] / scale
+    f_mean, w_mean = f.mean(axis=0), w.mean(axis=0)
+    means = np.concatenate([f_mean, w_mean, [lat, h]]).reshape(1, 8)
+    c_nb = call(_core.coarse_alignment, (), np.ascontiguousarray(means)).reshape(3, 3)
+    heading, pitch, roll = rotation.euler_angles(c_nb.T)
+    # Standard errors of the means, resolved in NED.
+    se_f = c_nb @ np.diag(f.std(axis=0, ddof=1) ** 2 / n) @ c_nb.T
+    se_w = c_nb @ np.diag(w.std(axis=0, ddof=1) ** 2 / n) @ c_nb.T
+    g = float(earth.normal_gravity(lat, h))
+    omega = 7.292115e-5
+    s_fn, s_fe = math.sqrt(se_f[0, 0]), math.sqrt(se_f[1, 1])
+    s_we = math.sqrt(se_w[1, 1])
+    tilt_n, tilt_e = s_fe / g, s_fn / g  # phi_N = f_E/g, phi_E = -f_N/g
+    sigma_heading = math.hypot(s_we / (omega * math.cos(lat)), s_fe * math.tan(lat) / g)
+    # Roll is about the body x, pitch about the body y: at a heading psi they mix the NED tilts.
+    ch, sh = math.cos(float(heading)), math.sin(float(heading))
+    sigma_roll = math.hypot(ch * tilt_n, sh * tilt_e)
+    sigma_pitch = math.hypot(sh * tilt_n, ch * tilt_e)
+    times = t[rows]
+    return Alignment(
+        float(roll),
+        float(pitch),
+        float(heading),
+        sigma_roll,
+        sigma_pitch,
+        sigma_heading,
+        float(times[0]),
+        float(times[-1]),
+        n,
+    )
+
+
+def coarse_from_file(
+    imu: str | Path,
+    lat: float,
+    h: float,
+    window: tuple[float, float] | None = None,
+    format: str = "auto",
+    axes: str | None = None,
+) -> Alignment:
+    """:func:`coarse` on an IMU file (any format ``schuler navigate`` reads)."""
+    data = _core.read_imu_arrays(str(imu), {"format": format, "axes": axes})
+    return coarse(
+        data["t"],
+        data["gyro"],
+        data["accel"],
+        lat,
+        h,
+        increments=data["kind"] != "rates",
+        window=window,
+    )
+
+
+__all__ = ["Alignment", "coarse", "coarse_from_file"]
