@@ -167,6 +167,20 @@ def _allan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_files(args: argparse.Namespace, command: str) -> tuple[object, object] | None:
+    """The run configuration (``--config``) and initial state (``--init``, else the config's),
+    or None after printing what is wrong with them."""
+    from .navconfig import ConfigError, RunConfig, load_config, load_initial
+
+    try:
+        run = load_config(args.config) if args.config else RunConfig()
+        initial = load_initial(args.init) if args.init else run.initial
+    except ConfigError as error:
+        print(f"schuler {command}: {error}", file=sys.stderr)
+        return None
+    return run, initial
+
+
 def _navigate(args: argparse.Namespace) -> int:
     from dataclasses import replace
     from pathlib import Path
@@ -174,15 +188,12 @@ def _navigate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import navigation
-    from .navconfig import ConfigError, RunConfig, load_config, load_initial
     from .progress import Progress
 
-    try:
-        run = load_config(args.config) if args.config else RunConfig()
-        initial = load_initial(args.init) if args.init else run.initial
-    except ConfigError as error:
-        print(f"schuler navigate: {error}", file=sys.stderr)
+    loaded = _run_files(args, "navigate")
+    if loaded is None:
         return 2
+    run, initial = loaded
     options = {
         name: getattr(args, name)
         for name in (
@@ -284,14 +295,11 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .crosscheck import crosscheck
-    from .navconfig import ConfigError, RunConfig, load_config, load_initial
 
-    try:
-        run = load_config(args.config) if args.config else RunConfig()
-        initial = load_initial(args.init) if args.init else run.initial
-    except ConfigError as error:
-        print(f"schuler crosscheck: {error}", file=sys.stderr)
+    loaded = _run_files(args, "crosscheck")
+    if loaded is None:
         return 2
+    run, initial = loaded
     config = run.navigation
     if config.vertical == "hold" and config.hold_height is None and initial is not None:
         config = replace(config, hold_height=float(initial[3]))

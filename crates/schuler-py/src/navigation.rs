@@ -261,6 +261,29 @@ impl<'a> Columns<'a> {
     fn len(&self) -> usize {
         self.t.len()
     }
+
+    /// Take the ESG readouts `(n, 6)`, one row per sample.
+    fn with_esg(&mut self, py: Python<'_>, esg: &'a PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let readouts = rows::<6>(py, "esg", esg)?;
+        if readouts.len() != self.len() {
+            let e = Error::Shape {
+                arg: "esg",
+                expected: format!("{} rows (as t)", self.len()),
+                found: format!("{} rows", readouts.len()),
+            };
+            return Err(to_py(py, &e));
+        }
+        self.esg = Some(readouts);
+        Ok(())
+    }
+}
+
+/// The two spin axes `(a_b, b_b)` of an ESG readout row.
+pub fn axis_pair(r: &[f64; 6]) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        Vector3::new(r[0], r[1], r[2]),
+        Vector3::new(r[3], r[4], r[5]),
+    )
 }
 
 /// Run `navigator` over `columns`, handing the state (11 numbers) and the update means (6
@@ -278,11 +301,7 @@ fn run_into(
         let altitude = columns.altitude.map(|h| h[k][0]);
         let result = match (columns.esg, columns.counts, altitude) {
             (Some(esg), _, _) => {
-                let r = &esg[k];
-                let (a_b, b_b) = (
-                    Vector3::new(r[0], r[1], r[2]),
-                    Vector3::new(r[3], r[4], r[5]),
-                );
+                let (a_b, b_b) = axis_pair(&esg[k]);
                 navigator.step_esg_at(t, &dv, &a_b, &b_b)
             }
             (None, counts, altitude) => match (counts, altitude) {
@@ -458,15 +477,7 @@ pub fn navigate_ned<'py>(
     let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
         .map_err(|e| to_py(py, &e))?;
     if let Some(esg) = esg.as_ref() {
-        let readouts = rows::<6>(py, "esg", esg)?;
-        if readouts.len() != columns.len() {
-            let e = Error::Shape {
-                arg: "esg",
-                expected: format!("{} rows (as t)", columns.len()),
-                found: format!("{} rows", readouts.len()),
-            };
-            return Err(to_py(py, &e));
-        }
+        columns.with_esg(py, esg)?;
         let Some(r) = esg_reference else {
             let e = Error::invalid(
                 "esg_reference",
@@ -474,13 +485,10 @@ pub fn navigate_ned<'py>(
             );
             return Err(to_py(py, &e));
         };
+        let (a_b, b_b) = axis_pair(&r);
         navigator
-            .set_esg_reference(
-                &Vector3::new(r[0], r[1], r[2]),
-                &Vector3::new(r[3], r[4], r[5]),
-            )
+            .set_esg_reference(&a_b, &b_b)
             .map_err(|e| to_py(py, &e))?;
-        columns.esg = Some(readouts);
     }
     navigate_into_arrays(py, &mut navigator, &columns, means, out)
 }
@@ -563,11 +571,9 @@ impl NavigatorCore {
         let mut navigator = Navigator::new(state_from_array(initial), config, compensation)
             .map_err(|e| to_py(py, &e))?;
         if let Some(r) = esg_reference {
+            let (a_b, b_b) = axis_pair(&r);
             navigator
-                .set_esg_reference(
-                    &Vector3::new(r[0], r[1], r[2]),
-                    &Vector3::new(r[3], r[4], r[5]),
-                )
+                .set_esg_reference(&a_b, &b_b)
                 .map_err(|e| to_py(py, &e))?;
         }
         Ok(NavigatorCore { navigator })
@@ -591,16 +597,7 @@ impl NavigatorCore {
     ) -> PyResult<StatesAndMeans<'py>> {
         let mut columns = Columns::new(py, &t, &dtheta, &dv, altitude.as_ref(), counts)?;
         if let Some(esg) = esg.as_ref() {
-            let readouts = rows::<6>(py, "esg", esg)?;
-            if readouts.len() != columns.len() {
-                let e = Error::Shape {
-                    arg: "esg",
-                    expected: format!("{} rows (as t)", columns.len()),
-                    found: format!("{} rows", readouts.len()),
-                };
-                return Err(to_py(py, &e));
-            }
-            columns.esg = Some(readouts);
+            columns.with_esg(py, esg)?;
         }
         navigate_into_arrays(py, &mut self.navigator, &columns, true, None)
     }

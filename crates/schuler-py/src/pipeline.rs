@@ -24,7 +24,7 @@ use schuler_io::{
 };
 
 use crate::errors::{io_error, to_py};
-use crate::navigation::{compensation_from_dict, config_from_dict, state_from_array};
+use crate::navigation::{axis_pair, compensation_from_dict, config_from_dict, state_from_array};
 
 /// Rows per block.
 const DEFAULT_BLOCK_ROWS: usize = 65_536;
@@ -164,12 +164,9 @@ pub fn navigate_file<'py>(
                     initial.t
                 )));
             };
-            let r = series.axes[first];
+            let (a_b, b_b) = axis_pair(&series.axes[first]);
             navigator
-                .set_esg_reference(
-                    &Vector3::new(r[0], r[1], r[2]),
-                    &Vector3::new(r[3], r[4], r[5]),
-                )
+                .set_esg_reference(&a_b, &b_b)
                 .map_err(|e| to_py(py, &e))?;
             Some(series)
         }
@@ -493,9 +490,7 @@ impl Stage {
             let result = match (self.esg.as_mut(), self.altitude.as_mut()) {
                 (Some(esg), _) => match esg.find(t) {
                     Some(j) => {
-                        let r = esg.axes[j];
-                        let a_b = Vector3::new(r[0], r[1], r[2]);
-                        let b_b = Vector3::new(r[3], r[4], r[5]);
+                        let (a_b, b_b) = axis_pair(&esg.axes[j]);
                         self.navigator.step_esg_at(t, &dv, &a_b, &b_b)
                     }
                     None => Err(schuler::Error::invalid(
