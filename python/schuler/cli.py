@@ -181,6 +181,69 @@ def _run_files(args: argparse.Namespace, command: str) -> tuple[object, object] 
     return run, initial
 
 
+def _align_first(args: argparse.Namespace, run: object, initial: object) -> object:
+    """``--align-first``: the initial state from an alignment on the first seconds (the
+    position from --lat/--lon/--h, else the initial state's, else the file header's), or None
+    after printing why there is none."""
+    import math
+
+    from . import navigation, startup
+
+    if args.align_method not in startup.methods():
+        print(
+            f"schuler navigate: --align-method {args.align_method!r} is not one of "
+            f"{', '.join(startup.methods())}",
+            file=sys.stderr,
+        )
+        return None
+    given = [getattr(args, name) for name in ("lat", "lon", "h")]
+    fmt = args.format or run.input_format
+    if all(v is not None for v in given):
+        lat, lon, h = math.radians(given[0]), math.radians(given[1]), float(given[2])
+    elif any(v is not None for v in given):
+        print("schuler navigate: give all of --lat, --lon and --h", file=sys.stderr)
+        return None
+    else:
+        source = initial if initial is not None else navigation.file_initial_state(args.imu, fmt)
+        if source is None:
+            print(
+                "schuler navigate: --align-first needs the position: --lat DEG --lon DEG --h M "
+                "(or an initial state with it, --init)",
+                file=sys.stderr,
+            )
+            return None
+        lat, lon, h = (float(x) for x in source[1:4])
+    from .errors import SchulerError
+
+    try:
+        state, alignment = startup.align_first(
+            args.imu,
+            args.align_first,
+            lat,
+            lon,
+            h,
+            method=args.align_method,
+            calibration=run.calibration,
+            format=fmt,
+            axes=args.axes or run.axes,
+        )
+    except SchulerError:
+        raise  # the core's error names the argument (not static, not rad/s, ...)
+    except ValueError as error:
+        print(f"schuler navigate: --align-first: {error}", file=sys.stderr)
+        return None
+    if not args.quiet:
+        d = alignment.as_dict()
+        print(
+            f"aligned ({args.align_method}) on {d['t0']:g}..{d['t1']:g} s ({d['samples']} "
+            f"samples): roll {d['roll_deg']:.4f} +- {d['roll_sigma_deg']:.4f} deg, pitch "
+            f"{d['pitch_deg']:.4f} +- {d['pitch_sigma_deg']:.4f} deg, heading "
+            f"{d['heading_deg']:.4f} +- {d['heading_sigma_deg']:.4f} deg; navigating from "
+            f"t = {d['t1']:g} s at rest"
+        )
+    return state
+
+
 def _navigate(args: argparse.Namespace) -> int:
     from dataclasses import replace
     from pathlib import Path
@@ -194,6 +257,17 @@ def _navigate(args: argparse.Namespace) -> int:
     if loaded is None:
         return 2
     run, initial = loaded
+    if args.align_first is not None:
+        initial = _align_first(args, run, initial)
+        if initial is None:
+            return 2
+    elif any(getattr(args, name) is not None for name in ("lat", "lon", "h")):
+        print(
+            "schuler navigate: --lat/--lon/--h give the position for --align-first; without it "
+            "the initial state comes from --init",
+            file=sys.stderr,
+        )
+        return 2
     options = {
         name: getattr(args, name)
         for name in (
@@ -506,6 +580,26 @@ def build_parser() -> argparse.ArgumentParser:
         "roll_deg, pitch_deg, heading_deg) or a navigation CSV whose first row is taken "
         "(default: the config's [initial] or the file's header)",
     )
+    nav.add_argument(
+        "--align-first",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="align on the samples up to the first time + SECONDS (the vehicle at rest on the "
+        "known position) and "
+        "navigate the rest from there; the position comes from --lat/--lon/--h, else from "
+        "the initial state (--init, whose attitude and velocity are then not used), else the "
+        "file header",
+    )
+    nav.add_argument(
+        "--align-method",
+        default="coarse",
+        help="with --align-first: coarse (levelling and gyrocompassing; default), or another "
+        "method of schuler align",
+    )
+    nav.add_argument("--lat", type=float, default=None, help="with --align-first: [deg]")
+    nav.add_argument("--lon", type=float, default=None, help="with --align-first: [deg]")
+    nav.add_argument("--h", type=float, default=None, help="with --align-first: [m]")
     nav.add_argument("-o", "--output", required=True, metavar="NAV.csv", help="output CSV")
     nav.add_argument("--config", metavar="CONFIG.toml", help="run configuration (see docs)")
     nav.add_argument("--format", choices=["auto", "csv", "psins", "text"], default=None)

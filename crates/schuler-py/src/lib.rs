@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod attitude;
+mod compensation;
 mod convert;
 mod earth;
 mod errors;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rotation::register(m)?;
     earth::register(m)?;
     attitude::register(m)?;
+    compensation::register(m)?;
     sim::register(m)?;
     navigation::register(m)?;
     pipeline::register(m)?;

@@ -622,16 +622,36 @@ fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
 /// The whole IMU file as arrays (for analyses that need every sample at once, such as an
 /// alignment window): `t` (n,), `gyro`, `accel` (n, 3) in FRD, SI (increments, rates or counts
 /// multiplied out, as `kind` says), and `format`, `axes`, `kind`, `warnings`, `initial`.
+///
+/// `until` \[s\] stops at the last sample with `t <= until`, and `first_seconds` at the last
+/// with `t <= t_first + first_seconds` (both given: the earlier); the rest of the file is not
+/// read, so an alignment on the first minutes of a long record costs those minutes only.
 #[pyfunction]
-#[pyo3(signature = (imu_path, read=None))]
+#[pyo3(signature = (imu_path, read=None, until=None, first_seconds=None))]
 pub fn read_imu_arrays<'py>(
     py: Python<'py>,
     imu_path: PathBuf,
     read: Option<&Bound<'py, PyDict>>,
+    until: Option<f64>,
+    first_seconds: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let options = read_options(read)?;
+    for (name, value) in [("until", until), ("first_seconds", first_seconds)] {
+        if value.is_some_and(|v| v.is_nan()) {
+            return Err(PyValueError::new_err(format!("{name}: is NaN")));
+        }
+    }
+    if first_seconds.is_some_and(|s| s < 0.0) {
+        return Err(PyValueError::new_err("first_seconds: must be >= 0"));
+    }
     let records = py
-        .detach(|| schuler_io::read_imu_with(&imu_path, &options))
+        .detach(|| {
+            if until.is_none() && first_seconds.is_none() {
+                schuler_io::read_imu_with(&imu_path, &options)
+            } else {
+                read_imu_head(&imu_path, &options, until, first_seconds)
+            }
+        })
         .map_err(|e| io_error(py, &e))?;
     let d = PyDict::new(py);
     let n = records.t.len();
@@ -656,6 +676,45 @@ pub fn read_imu_arrays<'py>(
             .map(|row| crate::navigation::state_to_array(&state_of_row(row)).to_vec()),
     )?;
     Ok(d)
+}
+
+/// The samples of an IMU file up to a time (see [`read_imu_arrays`]), read block by block.
+fn read_imu_head(
+    path: &std::path::Path,
+    options: &ReadOptions,
+    until: Option<f64>,
+    first_seconds: Option<f64>,
+) -> schuler_io::Result<schuler_io::ImuRecords> {
+    const ROWS: usize = 1 << 14;
+    let mut reader = ImuReader::open(path, options)?;
+    let mut block = ImuBlock::new();
+    let (mut t, mut gyro, mut accel) = (Vec::new(), Vec::new(), Vec::new());
+    let mut limit = until.unwrap_or(f64::INFINITY);
+    'read: while reader.read_block(&mut block, ROWS)? > 0 {
+        if t.is_empty() {
+            if let Some(s) = first_seconds {
+                limit = limit.min(block.t[0] + s);
+            }
+        }
+        for i in 0..block.len() {
+            if block.t[i] > limit {
+                break 'read;
+            }
+            t.push(block.t[i]);
+            gyro.push(block.gyro[i]);
+            accel.push(block.accel[i]);
+        }
+    }
+    Ok(schuler_io::ImuRecords {
+        t,
+        gyro,
+        accel,
+        kind: reader.kind(),
+        warnings: reader.take_warnings(),
+        initial: reader.initial().copied(),
+        format: reader.format(),
+        axes: reader.axes(),
+    })
 }
 
 /// What an IMU file is, from its first lines: `format`, `axes`, `kind`, and the header's
