@@ -1,5 +1,10 @@
-//! Error analysis. For now: the computational error of the attitude algorithms under coning.
+//! Error analysis (seed: 捷联惯导的误差分析).
+//!
+//! * [`mod@coning_drift`]: the computational error of the attitude algorithms under coning;
+//! * [`error_model`]: the linear (phi-angle) error model of the NED navigator with the
+//!   instrument errors as states.
 
 pub mod coning_drift;
+pub mod error_model;
 
 pub use coning_drift::*;

@@ -1,0 +1,381 @@
+//! The linear error model of the geographic-frame (NED) navigator: the phi-angle form (seed:
+//! 捷联惯导的误差分析), with the instrument errors of the seed (drift and zero offset,
+//! scale-factor and installation errors) as states.
+//!
+//! ## States
+//!
+//! [`STATES`] = 33, in this order ([`idx`]):
+//!
+//! | index | symbol | meaning | unit |
+//! |---|---|---|---|
+//! | 0-2 | `δL, δλ, δh` | latitude, longitude, height error (computed − true) | rad, rad, m |
+//! | 3-5 | `δv^n` | NED velocity error | m/s |
+//! | 6-8 | `φ` | attitude error, `C_b^n(computed) = (I − [φ×]) C_b^n(true)` (the contract) | rad |
+//! | 9-11 | `ε` | gyro drift (bias) | rad/s |
+//! | 12-14 | `∇` | accelerometer bias | m/s^2 |
+//! | 15-17 | `k_g` | gyro scale-factor errors | - |
+//! | 18-20 | `k_a` | accelerometer scale-factor errors | - |
+//! | 21-26 | `M_g` | gyro misalignment, off-diagonal elements in the order (0,1) (0,2) (1,0) (1,2) (2,0) (2,1) | rad |
+//! | 27-32 | `M_a` | accelerometer misalignment, same order | rad |
+//!
+//! The instrument errors are those of the simulator's model to first order
+//! ([`crate::sim::sensors`]): the sensed rate is `(I + K_g)(I + M_g) ω + ε`, so the rate error
+//! is `δω_ib^b = ε + diag(ω_ib^b) k_g + M_g ω_ib^b` and likewise
+//! `δf^b = ∇ + diag(f^b) k_a + M_a f^b`, with `M` the simulator's misalignment (sensor axis `i`
+//! is row `i` of `I + M`). Position is curvilinear as in Groves 2013 (§14.2.4, eqs
+//! 14.64-14.65); [`ned_position_error`] turns it into metres north, east and down.
+//!
+//! ## Equations (continuous time, `ẋ = F x + w`)
+//!
+//! Perturbing the navigator's differential equations about the true trajectory
+//! (`L̇ = v_N/(R_M + h)`, `λ̇ = v_E/((R_N + h) cos L)`, `ḣ = −v_D`,
+//! `v̇ = C_b^n f^b − (2ω_ie^n + ω_en^n) × v + g^n`,
+//! `Ċ_b^n = C_b^n [ω_ib^b×] − [ω_in^n×] C_b^n`) to first order, with
+//! `C̃ = (I − [φ×]) C` and the identity `[a×][b×] − [b×][a×] = [(a × b)×]`:
+//!
+//! * attitude: `φ̇ = −ω_in^n × φ + δω_in^n − C_b^n δω_ib^b` (Titterton & Weston 2004, eq 12.6
+//!   in their sign of `ψ`, which is this `φ`);
+//! * velocity: `δv̇ = f^n × φ + C_b^n δf^b − (2ω_ie^n + ω_en^n) × δv − (2δω_ie^n + δω_en^n) × v
+//!   + δg^n`, `f^n = C_b^n f^b`;
+//! * position: `δL̇ = δv_N/(R_M + h) − v_N (δh + R_M' δL)/(R_M + h)^2`,
+//!   `δλ̇ = δv_E/((R_N + h) cos L) + v_E (tan L/cos L) δL/(R_N + h)
+//!   − v_E (δh + R_N' δL)/((R_N + h)^2 cos L)`, `δḣ = −δv_D`,
+//!
+//! where `ω_ie^n = Ω [cos L, 0, −sin L]`, `ω_en^n = [v_E/(R_N + h), −v_N/(R_M + h),
+//! −v_E tan L/(R_N + h)]`, their perturbations by `δL, δh, δv` follow by differentiation
+//! (`R_M' = dR_M/dL = 3 R_M e^2 sin L cos L/(1 − e^2 sin^2 L)`,
+//! `R_N' = R_N e^2 sin L cos L/(1 − e^2 sin^2 L)`), and `δg^n = [0, 0, γ_L δL + γ_h δh]` with
+//! the gravity model's derivatives (`γ_h ≈ −2γ/R`, the free-air gradient that makes the free
+//! vertical channel unstable). Every column is checked against finite differences of the
+//! nonlinear navigator in `tests/error_model.rs`.
+//!
+//! Instrument-error states are constant unless [`BiasModel`] says otherwise: a random walk
+//! (noise only) or a first-order Gauss–Markov process (`ḃ = −b/T + w`).
+//! With the height held ([`ErrorModel::height_held`]) the rows and columns of `δh` and `δv_D`
+//! are zero, as the navigator forces both.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use crate::earth::{Ellipsoid, Gravity};
+use crate::error::{check_all_finite, check_finite, Error, Result};
+use crate::rotation::skew;
+
+/// Number of error states (see the module docs).
+pub const STATES: usize = 33;
+
+/// An error-state vector.
+pub type ErrorState = SVector<f64, STATES>;
+
+/// A matrix over the error states (the system matrix `F`, a transition matrix, a covariance).
+pub type ErrorMatrix = SMatrix<f64, STATES, STATES>;
+
+/// The first index of each block of states (module docs, "States").
+pub mod idx {
+    /// `δL, δλ, δh`.
+    pub const POSITION: usize = 0;
+    /// `δv^n`.
+    pub const VELOCITY: usize = 3;
+    /// `φ`.
+    pub const ATTITUDE: usize = 6;
+    /// Gyro drift `ε`.
+    pub const GYRO_BIAS: usize = 9;
+    /// Accelerometer bias `∇`.
+    pub const ACCEL_BIAS: usize = 12;
+    /// Gyro scale-factor errors.
+    pub const GYRO_SCALE: usize = 15;
+    /// Accelerometer scale-factor errors.
+    pub const ACCEL_SCALE: usize = 18;
+    /// Gyro misalignment (6 off-diagonal elements).
+    pub const GYRO_MISALIGNMENT: usize = 21;
+    /// Accelerometer misalignment (6 off-diagonal elements).
+    pub const ACCEL_MISALIGNMENT: usize = 27;
+}
+
+/// The off-diagonal elements `(i, j)` of a misalignment matrix in state order.
+pub const MISALIGNMENT_ELEMENTS: [(usize, usize); 6] =
+    [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)];
+
+/// How a bias state evolves.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum BiasModel {
+    /// Constant (a random constant: `ḃ = 0`).
+    #[default]
+    Constant,
+    /// Random walk `ḃ = w` (its noise density goes into the process noise, not `F`).
+    RandomWalk,
+    /// First-order Gauss–Markov `ḃ = −b/T + w` with correlation time `T` \[s\].
+    GaussMarkov {
+        /// Correlation time \[s\], positive.
+        correlation_time: f64,
+    },
+}
+
+impl BiasModel {
+    fn rate(&self) -> f64 {
+        match *self {
+            BiasModel::GaussMarkov { correlation_time } => -1.0 / correlation_time,
+            _ => 0.0,
+        }
+    }
+}
+
+/// The error model's settings: the Earth, the gravity model, the vertical channel and how the
+/// biases evolve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorModel {
+    /// The ellipsoid (radii, eccentricity, Earth rate).
+    pub ellipsoid: Ellipsoid,
+    /// The gravity model (its derivatives give `δg`).
+    pub gravity: Gravity,
+    /// The height (and `v_D`) held by the navigator: the vertical channel has no error.
+    pub height_held: bool,
+    /// Gyro drift model, per axis.
+    pub gyro_bias: [BiasModel; 3],
+    /// Accelerometer bias model, per axis.
+    pub accel_bias: [BiasModel; 3],
+}
+
+impl Default for ErrorModel {
+    /// WGS-84, its normal gravity, a free vertical channel, constant biases.
+    fn default() -> Self {
+        ErrorModel {
+            ellipsoid: crate::earth::WGS84,
+            gravity: Gravity::default(),
+            height_held: false,
+            gyro_bias: [BiasModel::Constant; 3],
+            accel_bias: [BiasModel::Constant; 3],
+        }
+    }
+}
+
+/// The true (nominal) trajectory at one instant: what `F` is evaluated on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nominal {
+    /// Geodetic latitude \[rad\].
+    pub lat: f64,
+    /// Height \[m\].
+    pub h: f64,
+    /// NED velocity \[m/s\].
+    pub v_n: Vector3<f64>,
+    /// Attitude `C_b^n`.
+    pub c_bn: Matrix3<f64>,
+    /// Specific force in body axes \[m/s^2\].
+    pub f_b: Vector3<f64>,
+    /// Angular rate `ω_ib^b` \[rad/s\].
+    pub omega_ib_b: Vector3<f64>,
+}
+
+/// Step \[rad\] and \[m\] of the central differences of the gravity model.
+const GRAVITY_STEP_LAT: f64 = 1e-5;
+const GRAVITY_STEP_H: f64 = 1.0;
+
+impl ErrorModel {
+    /// Check the settings: a positive, finite correlation time for every Gauss–Markov bias.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming `gyro_bias` or `accel_bias`.
+    pub fn validate(&self) -> Result<()> {
+        for (arg, models) in [
+            ("gyro_bias", &self.gyro_bias),
+            ("accel_bias", &self.accel_bias),
+        ] {
+            for m in models {
+                if let BiasModel::GaussMarkov { correlation_time } = *m {
+                    if !(correlation_time.is_finite() && correlation_time > 0.0) {
+                        return Err(Error::invalid(
+                            arg,
+                            format!("correlation time must be positive, got {correlation_time}"),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The system matrix `F` at `nominal` (module docs).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the field of `nominal`, [`Error::Invalid`] naming `lat`
+    /// within 1e-6 rad of a pole (the curvilinear position is singular there), and the errors
+    /// of [`ErrorModel::validate`].
+    pub fn system_matrix(&self, nominal: &Nominal) -> Result<ErrorMatrix> {
+        self.validate()?;
+        let n = nominal;
+        check_finite("lat", n.lat)?;
+        check_finite("h", n.h)?;
+        check_all_finite("v_n", n.v_n.iter())?;
+        check_all_finite("c_bn", n.c_bn.iter())?;
+        check_all_finite("f_b", n.f_b.iter())?;
+        check_all_finite("omega_ib_b", n.omega_ib_b.iter())?;
+        if n.lat.abs() > std::f64::consts::FRAC_PI_2 - 1e-6 {
+            return Err(Error::invalid("lat", "within 1e-6 rad of a pole"));
+        }
+        Ok(self.system_matrix_unchecked(n))
+    }
+
+    fn system_matrix_unchecked(&self, n: &Nominal) -> ErrorMatrix {
+        let e = &self.ellipsoid;
+        let (lat, h, v) = (n.lat, n.h, n.v_n);
+        let (s, c) = lat.sin_cos();
+        let tan = s / c;
+        let (r_m, r_n) = e.radii(lat);
+        let w2 = 1.0 - e.e2() * s * s;
+        let dr_m = 3.0 * r_m * e.e2() * s * c / w2;
+        let dr_n = r_n * e.e2() * s * c / w2;
+        let (rm, rn) = (r_m + h, r_n + h);
+        let omega = e.omega_ie;
+
+        let omega_ie = Vector3::new(omega * c, 0.0, -omega * s);
+        let omega_en = Vector3::new(v.y / rn, -v.x / rm, -v.y * tan / rn);
+        let omega_in = omega_ie + omega_en;
+
+        // Derivatives of omega_ie and omega_en by (dL, dh) and by dv (columns).
+        let d_ie_dlat = Vector3::new(-omega * s, 0.0, -omega * c);
+        let d_en_dlat = Vector3::new(
+            -v.y * dr_n / (rn * rn),
+            v.x * dr_m / (rm * rm),
+            -v.y / (c * c * rn) + v.y * tan * dr_n / (rn * rn),
+        );
+        let d_en_dh = Vector3::new(-v.y / (rn * rn), v.x / (rm * rm), v.y * tan / (rn * rn));
+        let mut d_en_dv = Matrix3::zeros();
+        d_en_dv[(0, 1)] = 1.0 / rn;
+        d_en_dv[(1, 0)] = -1.0 / rm;
+        d_en_dv[(2, 1)] = -tan / rn;
+
+        let mut f = ErrorMatrix::zeros();
+        let (p, vi, a) = (idx::POSITION, idx::VELOCITY, idx::ATTITUDE);
+
+        // Position rows.
+        f[(p, vi)] = 1.0 / rm;
+        f[(p, p)] = -v.x * dr_m / (rm * rm);
+        f[(p, p + 2)] = -v.x / (rm * rm);
+        f[(p + 1, vi + 1)] = 1.0 / (rn * c);
+        f[(p + 1, p)] = v.y * tan / (c * rn) - v.y * dr_n / (rn * rn * c);
+        f[(p + 1, p + 2)] = -v.y / (rn * rn * c);
+        f[(p + 2, vi + 2)] = -1.0;
+
+        // Velocity rows.
+        let f_n = n.c_bn * n.f_b;
+        f.fixed_view_mut::<3, 3>(vi, a).copy_from(&skew(&f_n));
+        f.fixed_view_mut::<3, 3>(vi, vi)
+            .copy_from(&(-skew(&(2.0 * omega_ie + omega_en)) + skew(&v) * d_en_dv));
+        // -(2 d_omega_ie + d_omega_en) x v = v x (2 d_omega_ie + d_omega_en)
+        let col_lat = v.cross(&(2.0 * d_ie_dlat + d_en_dlat));
+        let col_h = v.cross(&d_en_dh);
+        let (g_lat, g_h) = self.gravity_derivatives(lat, h);
+        for r in 0..3 {
+            f[(vi + r, p)] = col_lat[r];
+            f[(vi + r, p + 2)] = col_h[r];
+        }
+        f[(vi + 2, p)] += g_lat;
+        f[(vi + 2, p + 2)] += g_h;
+
+        // Attitude rows: -omega_in x phi + d_omega_in - C_b^n d_omega_ib.
+        f.fixed_view_mut::<3, 3>(a, a)
+            .copy_from(&(-skew(&omega_in)));
+        f.fixed_view_mut::<3, 3>(a, vi).copy_from(&d_en_dv);
+        let att_lat = d_ie_dlat + d_en_dlat;
+        for r in 0..3 {
+            f[(a + r, p)] = att_lat[r];
+            f[(a + r, p + 2)] = d_en_dh[r];
+        }
+
+        // Instrument errors through C_b^n: attitude rows take -C_b^n d_omega, velocity rows
+        // +C_b^n d_f.
+        let mut gyro_in = SMatrix::<f64, 3, 12>::zeros(); // d_omega_ib^b by (eps, k_g, M_g)
+        let mut accel_in = SMatrix::<f64, 3, 12>::zeros(); // d_f^b by (bias, k_a, M_a)
+        for i in 0..3 {
+            gyro_in[(i, i)] = 1.0;
+            accel_in[(i, i)] = 1.0;
+            gyro_in[(i, 3 + i)] = n.omega_ib_b[i];
+            accel_in[(i, 3 + i)] = n.f_b[i];
+        }
+        for (k, &(i, j)) in MISALIGNMENT_ELEMENTS.iter().enumerate() {
+            gyro_in[(i, 6 + k)] = n.omega_ib_b[j];
+            accel_in[(i, 6 + k)] = n.f_b[j];
+        }
+        let att_gyro = -n.c_bn * gyro_in;
+        let vel_accel = n.c_bn * accel_in;
+        let gyro_columns = [
+            idx::GYRO_BIAS,
+            idx::GYRO_BIAS + 1,
+            idx::GYRO_BIAS + 2,
+            idx::GYRO_SCALE,
+            idx::GYRO_SCALE + 1,
+            idx::GYRO_SCALE + 2,
+        ];
+        let accel_columns = [
+            idx::ACCEL_BIAS,
+            idx::ACCEL_BIAS + 1,
+            idx::ACCEL_BIAS + 2,
+            idx::ACCEL_SCALE,
+            idx::ACCEL_SCALE + 1,
+            idx::ACCEL_SCALE + 2,
+        ];
+        for r in 0..3 {
+            for k in 0..12 {
+                let (gc, ac) = if k < 6 {
+                    (gyro_columns[k], accel_columns[k])
+                } else {
+                    (
+                        idx::GYRO_MISALIGNMENT + k - 6,
+                        idx::ACCEL_MISALIGNMENT + k - 6,
+                    )
+                };
+                f[(a + r, gc)] = att_gyro[(r, k)];
+                f[(vi + r, ac)] = vel_accel[(r, k)];
+            }
+        }
+
+        // Bias dynamics.
+        for i in 0..3 {
+            f[(idx::GYRO_BIAS + i, idx::GYRO_BIAS + i)] = self.gyro_bias[i].rate();
+            f[(idx::ACCEL_BIAS + i, idx::ACCEL_BIAS + i)] = self.accel_bias[i].rate();
+        }
+
+        if self.height_held {
+            for k in 0..STATES {
+                for held in [p + 2, vi + 2] {
+                    f[(held, k)] = 0.0;
+                    f[(k, held)] = 0.0;
+                }
+            }
+        }
+        f
+    }
+
+    /// `(∂γ/∂L, ∂γ/∂h)` of the gravity model by central differences.
+    fn gravity_derivatives(&self, lat: f64, h: f64) -> (f64, f64) {
+        let g = &self.gravity;
+        let d_lat = (g.magnitude(lat + GRAVITY_STEP_LAT, h)
+            - g.magnitude(lat - GRAVITY_STEP_LAT, h))
+            / (2.0 * GRAVITY_STEP_LAT);
+        let d_h = (g.magnitude(lat, h + GRAVITY_STEP_H) - g.magnitude(lat, h - GRAVITY_STEP_H))
+            / (2.0 * GRAVITY_STEP_H);
+        (d_lat, d_h)
+    }
+}
+
+/// The transition matrix over a step `dt` \[s\] with `F` held: `exp(F dt)` by its Taylor
+/// series to the term `(F dt)^order/order!` (2 or 3 suffice for steps well under the Schuler
+/// period; the series is evaluated in Horner form without allocation).
+pub fn transition_matrix(f: &ErrorMatrix, dt: f64, order: usize) -> ErrorMatrix {
+    let fd = f * dt;
+    let mut phi = ErrorMatrix::identity();
+    for k in (1..=order.max(1)).rev() {
+        phi = ErrorMatrix::identity() + fd * phi / k as f64;
+    }
+    phi
+}
+
+/// The position part of an error state as metres north, east and down at `lat`, `h`:
+/// `[(R_M + h) δL, (R_N + h) cos L δλ, −δh]`.
+pub fn ned_position_error(ellipsoid: &Ellipsoid, lat: f64, h: f64, x: &ErrorState) -> Vector3<f64> {
+    let (r_m, r_n) = ellipsoid.radii(lat);
+    Vector3::new(
+        (r_m + h) * x[idx::POSITION],
+        (r_n + h) * lat.cos() * x[idx::POSITION + 1],
+        -x[idx::POSITION + 2],
+    )
+}
