@@ -1,5 +1,5 @@
 //! The linear error model (`schuler::analysis::error_model`) against finite differences of the
-//! nonlinear navigator: every column of the transition matrix over a manoeuvre (turn, climb,
+//! nonlinear navigator: every column (48) of the transition matrix over a manoeuvre (turn, climb,
 //! acceleration), free and with the height held.
 //!
 //! For each state `i` the navigator runs from the truth perturbed by `+δ_i` and by `-δ_i` (an
@@ -33,19 +33,33 @@ const RATE_HZ: f64 = 100.0;
 struct Injected {
     gyro_bias: Vector3<f64>,
     accel_bias: Vector3<f64>,
+    /// Gauss-Markov biases at the start, decaying with [`CORRELATION_TIME`].
+    gyro_markov: Vector3<f64>,
+    accel_markov: Vector3<f64>,
+    g_sensitivity: Matrix3<f64>,
     gyro_scale: Vector3<f64>,
     accel_scale: Vector3<f64>,
     gyro_misalignment: Matrix3<f64>,
     accel_misalignment: Matrix3<f64>,
 }
 
-fn corrupt(s: &ExactSample, e: &Injected) -> (Vector3<f64>, Vector3<f64>) {
+/// A short correlation time (the 10 s run sees the decay).
+const CORRELATION_TIME: f64 = 50.0;
+
+/// The samples with the errors of `e` (first order; a Gauss-Markov bias decays from its start
+/// value, integrated exactly over the sample), `t0` the start of the run.
+fn corrupt(s: &ExactSample, e: &Injected, t0: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let tau = CORRELATION_TIME;
+    let decay = tau * ((-(s.t - s.dt - t0) / tau).exp() - (-(s.t - t0) / tau).exp());
     let dtheta = s.delta_theta_b
         + e.gyro_bias * s.dt
+        + e.gyro_markov * decay
         + e.gyro_scale.component_mul(&s.delta_theta_b)
-        + e.gyro_misalignment * s.delta_theta_b;
+        + e.gyro_misalignment * s.delta_theta_b
+        + e.g_sensitivity * s.delta_v_b;
     let dv = s.delta_v_b
         + e.accel_bias * s.dt
+        + e.accel_markov * decay
         + e.accel_scale.component_mul(&s.delta_v_b)
         + e.accel_misalignment * s.delta_v_b;
     (dtheta, dv)
@@ -64,6 +78,9 @@ fn perturbed(truth: &TruthState, x: &ErrorState) -> (NavState, Injected) {
     let mut e = Injected {
         gyro_bias: x.fixed_rows::<3>(idx::GYRO_BIAS).into_owned(),
         accel_bias: x.fixed_rows::<3>(idx::ACCEL_BIAS).into_owned(),
+        gyro_markov: x.fixed_rows::<3>(idx::GYRO_MARKOV).into_owned(),
+        accel_markov: x.fixed_rows::<3>(idx::ACCEL_MARKOV).into_owned(),
+        g_sensitivity: Matrix3::from_row_slice(x.fixed_rows::<9>(idx::G_SENSITIVITY).as_slice()),
         gyro_scale: x.fixed_rows::<3>(idx::GYRO_SCALE).into_owned(),
         accel_scale: x.fixed_rows::<3>(idx::ACCEL_SCALE).into_owned(),
         ..Injected::default()
@@ -100,7 +117,7 @@ fn navigate(
     let mut nav = Navigator::new(state, config, Compensation::none()).expect("navigator");
     let mut last = None;
     for (s, _) in samples {
-        let (dtheta, dv) = corrupt(s, &injected);
+        let (dtheta, dv) = corrupt(s, &injected, start.t);
         if let Some(state) = nav.step(s.dt, &dtheta, &dv).expect("step") {
             last = Some(state);
         }
@@ -153,8 +170,11 @@ fn deltas() -> ErrorState {
     set(&mut d, idx::ATTITUDE, 3, 1e-4);
     set(&mut d, idx::GYRO_BIAS, 3, 1e-6);
     set(&mut d, idx::ACCEL_BIAS, 3, 1e-3);
+    set(&mut d, idx::GYRO_MARKOV, 3, 1e-6);
+    set(&mut d, idx::ACCEL_MARKOV, 3, 1e-3);
     set(&mut d, idx::GYRO_SCALE, 6, 1e-4);
     set(&mut d, idx::GYRO_MISALIGNMENT, 12, 1e-4);
+    set(&mut d, idx::G_SENSITIVITY, 9, 1e-7);
     d
 }
 
@@ -175,6 +195,8 @@ fn check(vertical_held: bool) {
     };
     let model = ErrorModel {
         height_held: vertical_held,
+        gyro_correlation_time: Vector3::repeat(CORRELATION_TIME),
+        accel_correlation_time: Vector3::repeat(CORRELATION_TIME),
         ..ErrorModel::default()
     };
     let phi = model_transition(samples, &start, &model);
@@ -274,10 +296,11 @@ fn error_model_refuses_bad_nominals() {
     };
     assert_eq!(model.system_matrix(&pole).unwrap_err().arg(), "lat");
     let markov = ErrorModel {
-        gyro_bias: [schuler::analysis::error_model::BiasModel::GaussMarkov {
-            correlation_time: 0.0,
-        }; 3],
+        gyro_correlation_time: Vector3::new(1.0, 0.0, 1.0),
         ..model
     };
-    assert_eq!(markov.system_matrix(&good).unwrap_err().arg(), "gyro_bias");
+    assert_eq!(
+        markov.system_matrix(&good).unwrap_err().arg(),
+        "gyro_correlation_time"
+    );
 }

@@ -4,25 +4,28 @@
 //!
 //! ## States
 //!
-//! [`STATES`] = 33, in this order ([`idx`]):
+//! [`STATES`] = 48, in this order ([`idx`]):
 //!
 //! | index | symbol | meaning | unit |
 //! |---|---|---|---|
 //! | 0-2 | `δL, δλ, δh` | latitude, longitude, height error (computed − true) | rad, rad, m |
 //! | 3-5 | `δv^n` | NED velocity error | m/s |
 //! | 6-8 | `φ` | attitude error, `C_b^n(computed) = (I − [φ×]) C_b^n(true)` (the contract) | rad |
-//! | 9-11 | `ε` | gyro drift (bias) | rad/s |
-//! | 12-14 | `∇` | accelerometer bias | m/s^2 |
-//! | 15-17 | `k_g` | gyro scale-factor errors | - |
-//! | 18-20 | `k_a` | accelerometer scale-factor errors | - |
-//! | 21-26 | `M_g` | gyro misalignment, off-diagonal elements in the order (0,1) (0,2) (1,0) (1,2) (2,0) (2,1) | rad |
-//! | 27-32 | `M_a` | accelerometer misalignment, same order | rad |
+//! | 9-11 | `ε` | gyro drift: a random constant plus a random walk | rad/s |
+//! | 12-14 | `∇` | accelerometer bias: a random constant plus a random walk | m/s^2 |
+//! | 15-17 | `ε_m` | gyro bias instability: first-order Gauss–Markov | rad/s |
+//! | 18-20 | `∇_m` | accelerometer bias instability: first-order Gauss–Markov | m/s^2 |
+//! | 21-23 | `k_g` | gyro scale-factor errors | - |
+//! | 24-26 | `k_a` | accelerometer scale-factor errors | - |
+//! | 27-32 | `M_g` | gyro misalignment, off-diagonal elements in the order (0,1) (0,2) (1,0) (1,2) (2,0) (2,1) | rad |
+//! | 33-38 | `M_a` | accelerometer misalignment, same order | rad |
+//! | 39-47 | `G` | g-sensitive gyro drift, row by row | rad/s per m/s^2 |
 //!
 //! The instrument errors are those of the simulator's model to first order
-//! ([`crate::sim::sensors`]): the sensed rate is `(I + K_g)(I + M_g) ω + ε`, so the rate error
-//! is `δω_ib^b = ε + diag(ω_ib^b) k_g + M_g ω_ib^b` and likewise
-//! `δf^b = ∇ + diag(f^b) k_a + M_a f^b`, with `M` the simulator's misalignment (sensor axis `i`
-//! is row `i` of `I + M`). Position is curvilinear as in Groves 2013 (§14.2.4, eqs
+//! ([`crate::sim::sensors`]): the sensed rate is `(I + K_g)((I + M_g) ω + G f) + ε + ε_m`, so
+//! the rate error is `δω_ib^b = ε + ε_m + diag(ω_ib^b) k_g + M_g ω_ib^b + G f^b` and likewise
+//! `δf^b = ∇ + ∇_m + diag(f^b) k_a + M_a f^b`, with `M` the simulator's misalignment (sensor
+//! axis `i` is row `i` of `I + M`). Position is curvilinear as in Groves 2013 (§14.2.4, eqs
 //! 14.64-14.65); [`ned_position_error`] turns it into metres north, east and down.
 //!
 //! ## Equations (continuous time, `ẋ = F x + w`)
@@ -49,10 +52,10 @@
 //! vertical channel unstable). Every column is checked against finite differences of the
 //! nonlinear navigator in `tests/error_model.rs`.
 //!
-//! Instrument-error states are constant unless [`BiasModel`] says otherwise: a random walk
-//! (noise only) or a first-order Gauss–Markov process (`ḃ = −b/T + w`).
-//! With the height held ([`ErrorModel::height_held`]) the rows and columns of `δh` and `δv_D`
-//! are zero, as the navigator forces both.
+//! The instrument-error states are constant (`ẋ = 0`, the random walks' noise enters through
+//! the process noise) except the Gauss–Markov ones, `ḃ = −b/T + w` with the correlation times of
+//! [`ErrorModel`]. With the height held ([`ErrorModel::height_held`]) the rows and columns of
+//! `δh` and `δv_D` are zero, as the navigator forces both.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -61,7 +64,7 @@ use crate::error::{check_all_finite, check_finite, Error, Result};
 use crate::rotation::skew;
 
 /// Number of error states (see the module docs).
-pub const STATES: usize = 33;
+pub const STATES: usize = 48;
 
 /// An error-state vector.
 pub type ErrorState = SVector<f64, STATES>;
@@ -77,50 +80,32 @@ pub mod idx {
     pub const VELOCITY: usize = 3;
     /// `φ`.
     pub const ATTITUDE: usize = 6;
-    /// Gyro drift `ε`.
+    /// Gyro drift `ε` (random constant plus random walk).
     pub const GYRO_BIAS: usize = 9;
-    /// Accelerometer bias `∇`.
+    /// Accelerometer bias `∇` (random constant plus random walk).
     pub const ACCEL_BIAS: usize = 12;
+    /// Gyro bias instability (Gauss–Markov).
+    pub const GYRO_MARKOV: usize = 15;
+    /// Accelerometer bias instability (Gauss–Markov).
+    pub const ACCEL_MARKOV: usize = 18;
     /// Gyro scale-factor errors.
-    pub const GYRO_SCALE: usize = 15;
+    pub const GYRO_SCALE: usize = 21;
     /// Accelerometer scale-factor errors.
-    pub const ACCEL_SCALE: usize = 18;
+    pub const ACCEL_SCALE: usize = 24;
     /// Gyro misalignment (6 off-diagonal elements).
-    pub const GYRO_MISALIGNMENT: usize = 21;
+    pub const GYRO_MISALIGNMENT: usize = 27;
     /// Accelerometer misalignment (6 off-diagonal elements).
-    pub const ACCEL_MISALIGNMENT: usize = 27;
+    pub const ACCEL_MISALIGNMENT: usize = 33;
+    /// g-sensitive gyro drift (9 elements, row by row).
+    pub const G_SENSITIVITY: usize = 39;
 }
 
 /// The off-diagonal elements `(i, j)` of a misalignment matrix in state order.
 pub const MISALIGNMENT_ELEMENTS: [(usize, usize); 6] =
     [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)];
 
-/// How a bias state evolves.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum BiasModel {
-    /// Constant (a random constant: `ḃ = 0`).
-    #[default]
-    Constant,
-    /// Random walk `ḃ = w` (its noise density goes into the process noise, not `F`).
-    RandomWalk,
-    /// First-order Gauss–Markov `ḃ = −b/T + w` with correlation time `T` \[s\].
-    GaussMarkov {
-        /// Correlation time \[s\], positive.
-        correlation_time: f64,
-    },
-}
-
-impl BiasModel {
-    fn rate(&self) -> f64 {
-        match *self {
-            BiasModel::GaussMarkov { correlation_time } => -1.0 / correlation_time,
-            _ => 0.0,
-        }
-    }
-}
-
-/// The error model's settings: the Earth, the gravity model, the vertical channel and how the
-/// biases evolve.
+/// The error model's settings: the Earth, the gravity model, the vertical channel and the
+/// correlation times of the Gauss–Markov biases.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ErrorModel {
     /// The ellipsoid (radii, eccentricity, Earth rate).
@@ -129,21 +114,22 @@ pub struct ErrorModel {
     pub gravity: Gravity,
     /// The height (and `v_D`) held by the navigator: the vertical channel has no error.
     pub height_held: bool,
-    /// Gyro drift model, per axis.
-    pub gyro_bias: [BiasModel; 3],
-    /// Accelerometer bias model, per axis.
-    pub accel_bias: [BiasModel; 3],
+    /// Correlation times `T` \[s\] of the gyro Gauss–Markov biases, per axis (positive;
+    /// `f64::INFINITY` makes them constant).
+    pub gyro_correlation_time: Vector3<f64>,
+    /// Correlation times \[s\] of the accelerometer Gauss–Markov biases, per axis.
+    pub accel_correlation_time: Vector3<f64>,
 }
 
 impl Default for ErrorModel {
-    /// WGS-84, its normal gravity, a free vertical channel, constant biases.
+    /// WGS-84, its normal gravity, a free vertical channel, one-hour correlation times.
     fn default() -> Self {
         ErrorModel {
             ellipsoid: crate::earth::WGS84,
             gravity: Gravity::default(),
             height_held: false,
-            gyro_bias: [BiasModel::Constant; 3],
-            accel_bias: [BiasModel::Constant; 3],
+            gyro_correlation_time: Vector3::repeat(3600.0),
+            accel_correlation_time: Vector3::repeat(3600.0),
         }
     }
 }
@@ -170,24 +156,20 @@ const GRAVITY_STEP_LAT: f64 = 1e-5;
 const GRAVITY_STEP_H: f64 = 1.0;
 
 impl ErrorModel {
-    /// Check the settings: a positive, finite correlation time for every Gauss–Markov bias.
+    /// Check the settings: positive correlation times (infinite allowed).
     ///
     /// # Errors
-    /// [`Error::Invalid`] naming `gyro_bias` or `accel_bias`.
+    /// [`Error::Invalid`] naming `gyro_correlation_time` or `accel_correlation_time`.
     pub fn validate(&self) -> Result<()> {
-        for (arg, models) in [
-            ("gyro_bias", &self.gyro_bias),
-            ("accel_bias", &self.accel_bias),
+        for (arg, times) in [
+            ("gyro_correlation_time", &self.gyro_correlation_time),
+            ("accel_correlation_time", &self.accel_correlation_time),
         ] {
-            for m in models {
-                if let BiasModel::GaussMarkov { correlation_time } = *m {
-                    if !(correlation_time.is_finite() && correlation_time > 0.0) {
-                        return Err(Error::invalid(
-                            arg,
-                            format!("correlation time must be positive, got {correlation_time}"),
-                        ));
-                    }
-                }
+            if let Some(t) = times.iter().find(|t| !(**t > 0.0)) {
+                return Err(Error::invalid(
+                    arg,
+                    format!("correlation time must be positive, got {t}"),
+                ));
             }
         }
         Ok(())
@@ -282,56 +264,47 @@ impl ErrorModel {
         }
 
         // Instrument errors through C_b^n: attitude rows take -C_b^n d_omega, velocity rows
-        // +C_b^n d_f.
-        let mut gyro_in = SMatrix::<f64, 3, 12>::zeros(); // d_omega_ib^b by (eps, k_g, M_g)
-        let mut accel_in = SMatrix::<f64, 3, 12>::zeros(); // d_f^b by (bias, k_a, M_a)
+        // +C_b^n d_f. The columns of d_omega_ib^b and d_f^b by state, then rotated.
+        let neg_c = -n.c_bn;
+        let mut gyro_column = |state: usize, d_omega: Vector3<f64>| {
+            let col = neg_c * d_omega;
+            for r in 0..3 {
+                f[(a + r, state)] = col[r];
+            }
+        };
         for i in 0..3 {
-            gyro_in[(i, i)] = 1.0;
-            accel_in[(i, i)] = 1.0;
-            gyro_in[(i, 3 + i)] = n.omega_ib_b[i];
-            accel_in[(i, 3 + i)] = n.f_b[i];
-        }
-        for (k, &(i, j)) in MISALIGNMENT_ELEMENTS.iter().enumerate() {
-            gyro_in[(i, 6 + k)] = n.omega_ib_b[j];
-            accel_in[(i, 6 + k)] = n.f_b[j];
-        }
-        let att_gyro = -n.c_bn * gyro_in;
-        let vel_accel = n.c_bn * accel_in;
-        let gyro_columns = [
-            idx::GYRO_BIAS,
-            idx::GYRO_BIAS + 1,
-            idx::GYRO_BIAS + 2,
-            idx::GYRO_SCALE,
-            idx::GYRO_SCALE + 1,
-            idx::GYRO_SCALE + 2,
-        ];
-        let accel_columns = [
-            idx::ACCEL_BIAS,
-            idx::ACCEL_BIAS + 1,
-            idx::ACCEL_BIAS + 2,
-            idx::ACCEL_SCALE,
-            idx::ACCEL_SCALE + 1,
-            idx::ACCEL_SCALE + 2,
-        ];
-        for r in 0..3 {
-            for k in 0..12 {
-                let (gc, ac) = if k < 6 {
-                    (gyro_columns[k], accel_columns[k])
-                } else {
-                    (
-                        idx::GYRO_MISALIGNMENT + k - 6,
-                        idx::ACCEL_MISALIGNMENT + k - 6,
-                    )
-                };
-                f[(a + r, gc)] = att_gyro[(r, k)];
-                f[(vi + r, ac)] = vel_accel[(r, k)];
+            let e = Vector3::ith(i, 1.0);
+            gyro_column(idx::GYRO_BIAS + i, e);
+            gyro_column(idx::GYRO_MARKOV + i, e);
+            gyro_column(idx::GYRO_SCALE + i, e * n.omega_ib_b[i]);
+            for j in 0..3 {
+                gyro_column(idx::G_SENSITIVITY + 3 * i + j, e * n.f_b[j]);
             }
         }
-
-        // Bias dynamics.
+        for (k, &(i, j)) in MISALIGNMENT_ELEMENTS.iter().enumerate() {
+            gyro_column(idx::GYRO_MISALIGNMENT + k, Vector3::ith(i, n.omega_ib_b[j]));
+        }
+        let mut accel_column = |state: usize, d_f: Vector3<f64>| {
+            let col = n.c_bn * d_f;
+            for r in 0..3 {
+                f[(vi + r, state)] = col[r];
+            }
+        };
         for i in 0..3 {
-            f[(idx::GYRO_BIAS + i, idx::GYRO_BIAS + i)] = self.gyro_bias[i].rate();
-            f[(idx::ACCEL_BIAS + i, idx::ACCEL_BIAS + i)] = self.accel_bias[i].rate();
+            let e = Vector3::ith(i, 1.0);
+            accel_column(idx::ACCEL_BIAS + i, e);
+            accel_column(idx::ACCEL_MARKOV + i, e);
+            accel_column(idx::ACCEL_SCALE + i, e * n.f_b[i]);
+        }
+        for (k, &(i, j)) in MISALIGNMENT_ELEMENTS.iter().enumerate() {
+            accel_column(idx::ACCEL_MISALIGNMENT + k, Vector3::ith(i, n.f_b[j]));
+        }
+
+        // Gauss-Markov dynamics.
+        for i in 0..3 {
+            f[(idx::GYRO_MARKOV + i, idx::GYRO_MARKOV + i)] = -1.0 / self.gyro_correlation_time[i];
+            f[(idx::ACCEL_MARKOV + i, idx::ACCEL_MARKOV + i)] =
+                -1.0 / self.accel_correlation_time[i];
         }
 
         if self.height_held {
