@@ -165,7 +165,7 @@ impl ErrorModel {
             ("gyro_correlation_time", &self.gyro_correlation_time),
             ("accel_correlation_time", &self.accel_correlation_time),
         ] {
-            if let Some(t) = times.iter().find(|t| !(**t > 0.0)) {
+            if let Some(t) = times.iter().find(|t| t.is_nan() || **t <= 0.0) {
                 return Err(Error::invalid(
                     arg,
                     format!("correlation time must be positive, got {t}"),
