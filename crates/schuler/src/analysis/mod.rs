@@ -2,9 +2,11 @@
 //!
 //! * [`mod@coning_drift`]: the computational error of the attitude algorithms under coning;
 //! * [`error_model`]: the linear (phi-angle) error model of the NED navigator with the
-//!   instrument errors as states.
+//!   instrument errors as states;
+//! * [`covariance`]: covariance propagation along a trajectory and the error budget by source.
 
 pub mod coning_drift;
+pub mod covariance;
 pub mod error_model;
 
 pub use coning_drift::*;

@@ -1,0 +1,487 @@
+//! Covariance propagation of the linear error model along a trajectory, and the error budget:
+//! each error source's share of the position, velocity and attitude variances over time.
+//!
+//! The error specification ([`ErrorSpec`]) is the simulator's sensor model
+//! ([`ImuErrorModel`], e.g. a grade preset) read as one-sigma values of random draws — the
+//! magnitude of every constant term (bias, scale factor, misalignment, g-sensitivity) is its
+//! standard deviation — with the noise terms as they are (white-noise densities, random-walk
+//! coefficients, Gauss–Markov sigma and correlation time), plus one-sigma initial errors.
+//! The Monte Carlo of the nonlinear simulator and navigator draws from the same numbers.
+//!
+//! ## Propagation
+//!
+//! The nominal trajectory (exact samples and truth) is cut into steps of `Δ` (whole samples);
+//! on each, `F` of [`ErrorModel::system_matrix`] is evaluated on the truth in the middle of the
+//! step with the step's mean specific force and rate, `Φ = exp(F Δ)` (Taylor to third order),
+//! and for white process noise of density `Q` the discrete noise is the trapezoid
+//! `Q_d = (Φ Q Φ^T + Q) Δ/2` (Maybeck 1979, *Stochastic Models, Estimation and Control*
+//! vol. 1, §4.9; Groves 2013 §3.2.4). The model is linear, so the covariance is the sum of the
+//! sources' covariances, each propagated alone:
+//!
+//! * **random constants** (initial errors, constant biases, scale factors, misalignments,
+//!   g-sensitivity): `P_s(t) = Φ(t, 0) P_s(0) Φ(t, 0)^T` from the accumulated transition
+//!   matrix, only its columns of the source's states;
+//! * **noise** (angle and velocity random walk, the biases' random walks, the Gauss–Markov
+//!   instabilities with their stationary initial variance): `P ← Φ P Φ^T + Q_d` on the nine
+//!   navigation states plus the source's own three (the instrument states do not depend on
+//!   the navigation errors, so that block is closed).
+//!
+//! Quantisation is left out (with carried remainders it bounds the angle and velocity errors
+//! to one quantum rather than accumulating), as are time jitter and drop-outs.
+
+use nalgebra::{Matrix3, SMatrix, Vector3};
+
+use super::error_model::{
+    idx, transition_matrix, ErrorMatrix, ErrorModel, Nominal, MISALIGNMENT_ELEMENTS,
+};
+use crate::error::{check_all_finite, Error, Result};
+use crate::rotation::dcm_from_quat;
+use crate::sim::sensors::ImuErrorModel;
+use crate::sim::{ExactSample, TruthState};
+
+/// The one-sigma errors the analysis starts from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorSpec {
+    /// Initial position error, north, east, down \[m\].
+    pub position: Vector3<f64>,
+    /// Initial velocity error, NED \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Initial attitude error `φ` (the contract's), NED \[rad\].
+    pub attitude: Vector3<f64>,
+    /// The instrument errors: every constant term's magnitude is its one-sigma.
+    pub imu: ImuErrorModel,
+}
+
+/// The error sources of the budget, in [`SOURCES`] order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Initial position error.
+    InitialPosition,
+    /// Initial velocity error.
+    InitialVelocity,
+    /// Initial attitude error.
+    InitialAttitude,
+    /// Constant gyro drift.
+    GyroBias,
+    /// Gyro rate random walk (bias random walk).
+    GyroRandomWalk,
+    /// Gyro bias instability (Gauss–Markov).
+    GyroInstability,
+    /// Gyro angle random walk (white rate noise).
+    GyroNoise,
+    /// Gyro scale-factor errors.
+    GyroScaleFactor,
+    /// Gyro misalignment.
+    GyroMisalignment,
+    /// g-sensitive gyro drift.
+    GSensitivity,
+    /// Constant accelerometer bias.
+    AccelBias,
+    /// Accelerometer bias random walk.
+    AccelRandomWalk,
+    /// Accelerometer bias instability (Gauss–Markov).
+    AccelInstability,
+    /// Accelerometer velocity random walk (white noise).
+    AccelNoise,
+    /// Accelerometer scale-factor errors.
+    AccelScaleFactor,
+    /// Accelerometer misalignment.
+    AccelMisalignment,
+}
+
+/// Every source, in the budget's order.
+pub const SOURCES: [Source; 16] = [
+    Source::InitialPosition,
+    Source::InitialVelocity,
+    Source::InitialAttitude,
+    Source::GyroBias,
+    Source::GyroRandomWalk,
+    Source::GyroInstability,
+    Source::GyroNoise,
+    Source::GyroScaleFactor,
+    Source::GyroMisalignment,
+    Source::GSensitivity,
+    Source::AccelBias,
+    Source::AccelRandomWalk,
+    Source::AccelInstability,
+    Source::AccelNoise,
+    Source::AccelScaleFactor,
+    Source::AccelMisalignment,
+];
+
+impl Source {
+    /// A short name for tables and files (`gyro_bias`, `accel_noise`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::InitialPosition => "initial_position",
+            Source::InitialVelocity => "initial_velocity",
+            Source::InitialAttitude => "initial_attitude",
+            Source::GyroBias => "gyro_bias",
+            Source::GyroRandomWalk => "gyro_random_walk",
+            Source::GyroInstability => "gyro_instability",
+            Source::GyroNoise => "gyro_noise",
+            Source::GyroScaleFactor => "gyro_scale_factor",
+            Source::GyroMisalignment => "gyro_misalignment",
+            Source::GSensitivity => "g_sensitivity",
+            Source::AccelBias => "accel_bias",
+            Source::AccelRandomWalk => "accel_random_walk",
+            Source::AccelInstability => "accel_instability",
+            Source::AccelNoise => "accel_noise",
+            Source::AccelScaleFactor => "accel_scale_factor",
+            Source::AccelMisalignment => "accel_misalignment",
+        }
+    }
+}
+
+/// A covariance of the nine navigation errors in NED metres: north, east, down position
+/// \[m\], NED velocity \[m/s\], `φ` \[rad\].
+pub type NavCovariance = SMatrix<f64, 9, 9>;
+
+/// The covariance at one time: the nominal state and each source's share.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Epoch {
+    /// Time \[s\].
+    pub t: f64,
+    /// The truth at `t` (latitude, height, attitude `C_b^n` for the conversions).
+    pub lat: f64,
+    /// Height \[m\].
+    pub h: f64,
+    /// `C_b^n` of the truth.
+    pub c_bn: Matrix3<f64>,
+    /// Each source's covariance, in [`SOURCES`] order.
+    pub by_source: [NavCovariance; 16],
+}
+
+impl Epoch {
+    /// The total covariance (the sum over the sources).
+    pub fn total(&self) -> NavCovariance {
+        self.by_source.iter().sum()
+    }
+
+    /// One-sigma roll, pitch and heading errors \[rad\] of a covariance: with
+    /// `C̃_b^n = (I − [φ×]) C_b^n` the body is turned by `−φ` in `n`, and a small turn `δα^n`
+    /// changes the Euler angles by `A^{-1} δα^n`, `A = [e_γ e_θ e_ψ]` the NED axes of the
+    /// roll, pitch and heading rotations (`e_ψ = [0, 0, 1]`,
+    /// `e_θ = [−sin ψ, cos ψ, 0]`, `e_γ = [cos θ cos ψ, cos θ sin ψ, −sin θ]`).
+    pub fn euler_sigma(&self, p: &NavCovariance) -> Vector3<f64> {
+        let c = &self.c_bn;
+        // Heading and pitch of C_b^n (seed eq 7).
+        let heading = c[(1, 0)].atan2(c[(0, 0)]);
+        let pitch = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
+        let (sp, cp) = heading.sin_cos();
+        let (st, ct) = pitch.sin_cos();
+        let a = Matrix3::new(ct * cp, -sp, 0.0, ct * sp, cp, 0.0, -st, 0.0, 1.0);
+        let p_att = p.fixed_view::<3, 3>(6, 6).into_owned();
+        let Some(inverse) = a.try_inverse() else {
+            return Vector3::repeat(f64::NAN); // pitch at ±90 deg: Euler angles undefined
+        };
+        let e = inverse * p_att * inverse.transpose();
+        Vector3::new(e[(0, 0)].sqrt(), e[(1, 1)].sqrt(), e[(2, 2)].sqrt())
+    }
+}
+
+/// The one-sigma magnitudes of a matrix's off-diagonal elements in state order.
+fn off_diagonal(m: &Matrix3<f64>) -> [f64; 6] {
+    MISALIGNMENT_ELEMENTS.map(|(i, j)| m[(i, j)].abs())
+}
+
+/// States and one-sigmas of a random-constant source (initial state in curvilinear position).
+fn constant_states(
+    source: Source,
+    spec: &ErrorSpec,
+    lat: f64,
+    h: f64,
+    model: &ErrorModel,
+) -> Vec<(usize, f64)> {
+    let (r_m, r_n) = model.ellipsoid.radii(lat);
+    let g = &spec.imu.gyro;
+    let a = &spec.imu.accel;
+    let triple =
+        |at: usize, v: &Vector3<f64>| (0..3).map(|k| (at + k, v[k].abs())).collect::<Vec<_>>();
+    let six = |at: usize, m: &Matrix3<f64>| {
+        off_diagonal(m)
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (at + k, *s))
+            .collect::<Vec<_>>()
+    };
+    match source {
+        Source::InitialPosition => vec![
+            (idx::POSITION, spec.position.x.abs() / (r_m + h)),
+            (
+                idx::POSITION + 1,
+                spec.position.y.abs() / ((r_n + h) * lat.cos()),
+            ),
+            (idx::POSITION + 2, spec.position.z.abs()),
+        ],
+        Source::InitialVelocity => triple(idx::VELOCITY, &spec.velocity),
+        Source::InitialAttitude => triple(idx::ATTITUDE, &spec.attitude),
+        Source::GyroBias => triple(idx::GYRO_BIAS, &g.bias),
+        Source::AccelBias => triple(idx::ACCEL_BIAS, &a.bias),
+        Source::GyroScaleFactor => triple(idx::GYRO_SCALE, &g.scale_factor),
+        Source::AccelScaleFactor => triple(idx::ACCEL_SCALE, &a.scale_factor),
+        Source::GyroMisalignment => six(idx::GYRO_MISALIGNMENT, &g.misalignment),
+        Source::AccelMisalignment => six(idx::ACCEL_MISALIGNMENT, &a.misalignment),
+        Source::GSensitivity => (0..9)
+            .map(|k| {
+                (
+                    idx::G_SENSITIVITY + k,
+                    spec.imu.g_sensitivity[(k / 3, k % 3)].abs(),
+                )
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The noise sources: their own first state (or none for white noise on φ, δv).
+const NOISE_SOURCES: [Source; 6] = [
+    Source::GyroNoise,
+    Source::AccelNoise,
+    Source::GyroRandomWalk,
+    Source::AccelRandomWalk,
+    Source::GyroInstability,
+    Source::AccelInstability,
+];
+
+/// A 12-state block: the navigation states and the three of one instrument term.
+type Block = SMatrix<f64, 12, 12>;
+
+fn block_indices(own: usize) -> [usize; 12] {
+    let mut k = [0; 12];
+    for (i, slot) in k.iter_mut().enumerate().take(9) {
+        *slot = i;
+    }
+    for j in 0..3 {
+        k[9 + j] = own + j;
+    }
+    k
+}
+
+/// The covariance propagation along a trajectory (module docs).
+#[derive(Debug, Clone)]
+pub struct Propagator {
+    model: ErrorModel,
+    spec: ErrorSpec,
+    samples_per_step: usize,
+    /// Accumulated `Φ(t, 0)`.
+    phi_total: Box<ErrorMatrix>,
+    /// Noise sources' block covariances, in [`NOISE_SOURCES`] order.
+    noise: [Block; 6],
+    /// One-sigmas of the random-constant sources, fixed at the start.
+    constants: Vec<(Source, Vec<(usize, f64)>)>,
+    // The step being accumulated.
+    count: usize,
+    sum_dtheta: Vector3<f64>,
+    sum_dv: Vector3<f64>,
+    step_start: Option<TruthState>,
+    middle: Option<TruthState>,
+}
+
+impl Propagator {
+    /// A propagation from `start` (the truth at the first sample's start) with steps of
+    /// `samples_per_step` samples.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming `samples_per_step` (0), the errors of
+    /// [`ErrorModel::validate`], and [`Error::NonFinite`]/[`Error::Invalid`] naming the field of
+    /// `spec` that is not finite or a correlation time that is not positive where an
+    /// instability is given.
+    pub fn new(
+        model: ErrorModel,
+        spec: ErrorSpec,
+        start: &TruthState,
+        samples_per_step: usize,
+    ) -> Result<Self> {
+        if samples_per_step == 0 {
+            return Err(Error::invalid("samples_per_step", "must be at least 1"));
+        }
+        check_all_finite("position", spec.position.iter())?;
+        check_all_finite("velocity", spec.velocity.iter())?;
+        check_all_finite("attitude", spec.attitude.iter())?;
+        spec.imu.validate()?;
+        let mut model = model;
+        model.gyro_correlation_time = correlation(&spec.imu.gyro);
+        model.accel_correlation_time = correlation(&spec.imu.accel);
+        model.validate()?;
+        let constants = SOURCES
+            .iter()
+            .filter(|s| !NOISE_SOURCES.contains(s))
+            .map(|&s| (s, constant_states(s, &spec, start.lat, start.h, &model)))
+            .collect();
+        let mut noise = [Block::zeros(); 6];
+        // The Gauss-Markov biases start stationary.
+        for k in 0..3 {
+            noise[4][(9 + k, 9 + k)] = spec.imu.gyro.bias_instability[k].powi(2);
+            noise[5][(9 + k, 9 + k)] = spec.imu.accel.bias_instability[k].powi(2);
+        }
+        Ok(Propagator {
+            model,
+            spec,
+            samples_per_step,
+            phi_total: Box::new(ErrorMatrix::identity()),
+            noise,
+            constants,
+            count: 0,
+            sum_dtheta: Vector3::zeros(),
+            sum_dv: Vector3::zeros(),
+            step_start: Some(*start),
+            middle: None,
+        })
+    }
+
+    /// Feed one exact sample and the truth at its end; returns the covariance when a step
+    /// completes.
+    ///
+    /// # Errors
+    /// The errors of [`ErrorModel::system_matrix`] on the truth (a pole, non-finite values).
+    pub fn push(&mut self, sample: &ExactSample, truth: &TruthState) -> Result<Option<Epoch>> {
+        self.sum_dtheta += sample.delta_theta_b;
+        self.sum_dv += sample.delta_v_b;
+        self.count += 1;
+        if self.count == self.samples_per_step.div_ceil(2) {
+            self.middle = Some(*truth);
+        }
+        if self.count < self.samples_per_step {
+            return Ok(None);
+        }
+        let start = self.step_start.unwrap_or(*truth);
+        let dt = truth.t - start.t;
+        // The truth at the end of the middle sample (the step's middle for even counts).
+        let middle = self.middle.unwrap_or(*truth);
+        let nominal = Nominal {
+            lat: middle.lat,
+            h: middle.h,
+            v_n: middle.v_n,
+            c_bn: dcm_from_quat(&middle.q_nb),
+            f_b: self.sum_dv / dt,
+            omega_ib_b: self.sum_dtheta / dt,
+        };
+        let f = self.model.system_matrix(&nominal)?;
+        let phi = transition_matrix(&f, dt, 3);
+        *self.phi_total = phi * *self.phi_total;
+        let c = nominal.c_bn;
+        for (k, source) in NOISE_SOURCES.iter().enumerate() {
+            let own = match source {
+                Source::GyroRandomWalk => idx::GYRO_BIAS,
+                Source::AccelRandomWalk => idx::ACCEL_BIAS,
+                Source::GyroInstability => idx::GYRO_MARKOV,
+                Source::AccelInstability => idx::ACCEL_MARKOV,
+                _ => idx::GYRO_BIAS, // white noise: the extra states stay zero
+            };
+            let rows = block_indices(own);
+            let phi_b = Block::from_fn(|i, j| phi[(rows[i], rows[j])]);
+            let q = self.noise_density(*source, &c);
+            let q_d = (phi_b * q * phi_b.transpose() + q) * (0.5 * dt);
+            self.noise[k] = phi_b * self.noise[k] * phi_b.transpose() + q_d;
+        }
+        self.count = 0;
+        self.sum_dtheta = Vector3::zeros();
+        self.sum_dv = Vector3::zeros();
+        self.step_start = Some(*truth);
+        self.middle = None;
+        Ok(Some(self.epoch(truth)))
+    }
+
+    /// Continuous white-noise density of a noise source on its 12-state block.
+    fn noise_density(&self, source: Source, c_bn: &Matrix3<f64>) -> Block {
+        let mut q = Block::zeros();
+        let g = &self.spec.imu.gyro;
+        let a = &self.spec.imu.accel;
+        let diag = |v: &Vector3<f64>| Matrix3::from_diagonal(&v.map(|x| x * x));
+        match source {
+            Source::GyroNoise => q
+                .fixed_view_mut::<3, 3>(6, 6)
+                .copy_from(&(c_bn * diag(&g.noise_density) * c_bn.transpose())),
+            Source::AccelNoise => q
+                .fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(c_bn * diag(&a.noise_density) * c_bn.transpose())),
+            Source::GyroRandomWalk => q
+                .fixed_view_mut::<3, 3>(9, 9)
+                .copy_from(&diag(&g.random_walk)),
+            Source::AccelRandomWalk => q
+                .fixed_view_mut::<3, 3>(9, 9)
+                .copy_from(&diag(&a.random_walk)),
+            Source::GyroInstability | Source::AccelInstability => {
+                let (sigma, times) = if source == Source::GyroInstability {
+                    (&g.bias_instability, &self.model.gyro_correlation_time)
+                } else {
+                    (&a.bias_instability, &self.model.accel_correlation_time)
+                };
+                for k in 0..3 {
+                    q[(9 + k, 9 + k)] = 2.0 * sigma[k] * sigma[k] / times[k];
+                }
+            }
+            _ => {}
+        }
+        q
+    }
+
+    /// The covariance now, at the truth `truth`, every source's share in NED metres.
+    fn epoch(&self, truth: &TruthState) -> Epoch {
+        let (r_m, r_n) = self.model.ellipsoid.radii(truth.lat);
+        let mut to_ned = NavCovariance::identity();
+        to_ned[(0, 0)] = r_m + truth.h;
+        to_ned[(1, 1)] = (r_n + truth.h) * truth.lat.cos();
+        to_ned[(2, 2)] = -1.0;
+        let mut by_source = [NavCovariance::zeros(); 16];
+        for (s, states) in &self.constants {
+            let mut p = NavCovariance::zeros();
+            for &(state, sigma) in states {
+                if sigma != 0.0 {
+                    let col: SMatrix<f64, 9, 1> =
+                        self.phi_total.fixed_view::<9, 1>(0, state).into_owned();
+                    p += col * col.transpose() * (sigma * sigma);
+                }
+            }
+            by_source[position(*s)] = to_ned * p * to_ned.transpose();
+        }
+        for (k, s) in NOISE_SOURCES.iter().enumerate() {
+            let p = self.noise[k].fixed_view::<9, 9>(0, 0).into_owned();
+            by_source[position(*s)] = to_ned * p * to_ned.transpose();
+        }
+        Epoch {
+            t: truth.t,
+            lat: truth.lat,
+            h: truth.h,
+            c_bn: dcm_from_quat(&truth.q_nb),
+            by_source,
+        }
+    }
+}
+
+fn position(s: Source) -> usize {
+    SOURCES.iter().position(|x| *x == s).unwrap_or(0)
+}
+
+/// The correlation times of a triad's instabilities (1 h where none is given).
+fn correlation(t: &crate::sim::sensors::TriadErrors) -> Vector3<f64> {
+    Vector3::from_fn(|k, _| {
+        if t.bias_instability[k] != 0.0 {
+            t.bias_correlation_time[k]
+        } else {
+            3600.0
+        }
+    })
+}
+
+/// The covariance along a whole trajectory: one [`Epoch`] per step.
+///
+/// # Errors
+/// Those of [`Propagator::new`] and [`Propagator::push`].
+pub fn propagate(
+    model: ErrorModel,
+    spec: ErrorSpec,
+    start: &TruthState,
+    samples: impl IntoIterator<Item = (ExactSample, TruthState)>,
+    samples_per_step: usize,
+) -> Result<Vec<Epoch>> {
+    let mut p = Propagator::new(model, spec, start, samples_per_step)?;
+    let mut out = Vec::new();
+    for (s, truth) in samples {
+        if let Some(e) = p.push(&s, &truth)? {
+            out.push(e);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,121 @@
+//! Covariance propagation (`schuler::analysis::covariance`) for a vehicle at rest against the
+//! single-channel closed forms (Titterton & Weston 2004 §12.3; the deterministic forms are the
+//! standard deviations for random constants, the noise forms follow by integrating the
+//! squared impulse responses):
+//!
+//! * north accelerometer bias of one-sigma `B`: `σ_N = B (1 − cos ω_s t)/ω_s²`;
+//! * east gyro drift `ε`: `σ_N = R ε (t − sin(ω_s t)/ω_s)`;
+//! * north velocity random walk `N_a` (white specific-force noise): the impulse response
+//!   `sin(ω_s (t − τ))/ω_s`, so `σ_N² = N_a²/ω_s² (t/2 − sin(2 ω_s t)/(4 ω_s))`;
+//! * east angle random walk `N_g`: the response `−R (1 − cos ω_s (t − τ))`, so
+//!   `σ_N² = R² N_g² (3t/2 − 2 sin(ω_s t)/ω_s + sin(2 ω_s t)/(4 ω_s))`.
+//!
+//! Each must match within 3 % of its peak over one Schuler period (the Earth-rate coupling the
+//! single channel leaves out), and the budget must put all of the variance on the one source.
+
+use std::f64::consts::PI;
+
+use nalgebra::Vector3;
+use schuler::analysis::covariance::{propagate, ErrorSpec, Source, SOURCES};
+use schuler::analysis::error_model::ErrorModel;
+use schuler::earth::{normal_gravity, WGS84};
+use schuler::sim::sensors::ImuErrorModel;
+use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
+
+const LAT_DEG: f64 = 30.0;
+const H: f64 = 100.0;
+
+fn spec_with(set: impl Fn(&mut ImuErrorModel)) -> ErrorSpec {
+    let mut imu = ImuErrorModel::ideal();
+    set(&mut imu);
+    ErrorSpec {
+        position: Vector3::zeros(),
+        velocity: Vector3::zeros(),
+        attitude: Vector3::zeros(),
+        imu,
+    }
+}
+
+#[test]
+fn static_covariance_follows_the_single_channel_forms() {
+    let lat = LAT_DEG.to_radians();
+    let (r_m, _) = WGS84.radii(lat);
+    let r = r_m + H;
+    let g = normal_gravity(lat, H);
+    let w = (g / r).sqrt();
+    let period = 2.0 * PI / w;
+    let initial = InitialState {
+        lat,
+        lon: 0.2,
+        h: H,
+        v_n: Vector3::zeros(),
+        heading: 0.0,
+        pitch: 0.0,
+        roll: 0.0,
+    };
+    let trajectory =
+        Trajectory::new(initial, &[Segment::Hold { duration: period }], &[]).expect("profile");
+    let start = trajectory.initial_truth();
+    let model = ErrorModel {
+        height_held: true,
+        ..ErrorModel::default()
+    };
+    let deg_h = 1f64.to_radians() / 3600.0;
+    let ug = 9.80665e-6;
+    type Form = Box<dyn Fn(f64) -> f64>;
+    let (b, eps, na, ng) = (
+        100.0 * ug,
+        0.01 * deg_h,
+        50.0 * ug,
+        0.005f64.to_radians() / 60.0,
+    );
+    let cases: [(Source, ErrorSpec, Form); 4] = [
+        (
+            Source::AccelBias,
+            spec_with(|m| m.accel.bias = Vector3::new(b, 0.0, 0.0)),
+            Box::new(move |t: f64| b * (1.0 - (w * t).cos()) / (w * w)),
+        ),
+        (
+            Source::GyroBias,
+            spec_with(|m| m.gyro.bias = Vector3::new(0.0, eps, 0.0)),
+            Box::new(move |t: f64| r * eps * (t - (w * t).sin() / w)),
+        ),
+        (
+            Source::AccelNoise,
+            spec_with(|m| m.accel.noise_density = Vector3::new(na, 0.0, 0.0)),
+            Box::new(move |t: f64| {
+                (na * na / (w * w) * (t / 2.0 - (2.0 * w * t).sin() / (4.0 * w))).sqrt()
+            }),
+        ),
+        (
+            Source::GyroNoise,
+            spec_with(|m| m.gyro.noise_density = Vector3::new(0.0, ng, 0.0)),
+            Box::new(move |t: f64| {
+                let v = 1.5 * t - 2.0 * (w * t).sin() / w + (2.0 * w * t).sin() / (4.0 * w);
+                (r * r * ng * ng * v).sqrt()
+            }),
+        ),
+    ];
+    for (source, spec, form) in cases {
+        let epochs =
+            propagate(model, spec, &start, trajectory.imu(10.0).expect("rate"), 10).expect("run");
+        let k = SOURCES.iter().position(|s| *s == source).expect("source");
+        let (mut peak, mut worst) = (0.0f64, 0.0f64);
+        for e in &epochs {
+            let total = e.total();
+            let sigma_n = total[(0, 0)].sqrt();
+            assert!((e.by_source[k][(0, 0)] - total[(0, 0)]).abs() <= 1e-12 * total[(0, 0)]);
+            let expected = form(e.t);
+            peak = peak.max(expected);
+            worst = worst.max((sigma_n - expected).abs());
+        }
+        println!(
+            "{source:?}: peak sigma_N {peak:.4e} m, worst difference {worst:.3e} m = {:.2} %",
+            100.0 * worst / peak
+        );
+        assert!(
+            peak > 1.0 && worst < 0.03 * peak,
+            "{source:?}: {worst} of {peak}"
+        );
+    }
+}
