@@ -3,10 +3,12 @@
 //! * [`mod@coning_drift`]: the computational error of the attitude algorithms under coning;
 //! * [`error_model`]: the linear (phi-angle) error model of the NED navigator with the
 //!   instrument errors as states;
-//! * [`covariance`]: covariance propagation along a trajectory and the error budget by source.
+//! * [`covariance`]: covariance propagation along a trajectory and the error budget by source;
+//! * [`montecarlo`]: Monte Carlo of the nonlinear simulator and navigator on every core.
 
 pub mod coning_drift;
 pub mod covariance;
 pub mod error_model;
+pub mod montecarlo;
 
 pub use coning_drift::*;
