@@ -701,7 +701,108 @@ def build_parser() -> argparse.ArgumentParser:
     al2.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
     al2.add_argument("--json", action="store_true", help="one JSON object (degrees)")
     al2.set_defaults(func=_align)
+
+    an = sub.add_parser(
+        "analyze",
+        help="error analysis: linear covariance, error budget, Monte Carlo",
+        description="Error analysis of the geographic-frame navigator along a simulator profile: "
+        "the linear (phi-angle, 48-state) covariance, the budget of each error source, or the "
+        "Monte Carlo of the nonlinear simulator and navigator (every core, or a Dask cluster). "
+        "Instrument errors are a grade preset or an errors TOML, read as one-sigma values; the "
+        "height is held unless --free-vertical.",
+        epilog="Example: schuler analyze montecarlo examples/profiles/flight.toml --grade "
+        "tactical --runs 200 --json --at 400",
+    )
+    an.add_argument("kind", choices=["covariance", "budget", "montecarlo"])
+    an.add_argument("profile", help="the TOML profile (as for schuler simulate)")
+    an.add_argument("--grade", default=None, help="sensor grade preset (navigation, tactical, ...)")
+    an.add_argument("--errors", metavar="ERRORS.toml", default=None, help="errors TOML")
+    an.add_argument("--rate", type=float, default=10.0, help="IMU rate [Hz] (default 10)")
+    an.add_argument("--step", type=float, default=1.0, help="covariance step [s] (default 1)")
+    an.add_argument("--epoch", type=float, default=10.0, help="Monte Carlo epochs [s] (10)")
+    an.add_argument("--initial-position", type=float, default=0.0, help="1 sigma [m]")
+    an.add_argument("--initial-velocity", type=float, default=0.0, help="1 sigma [m/s]")
+    an.add_argument("--initial-attitude-deg", type=float, default=0.0, help="1 sigma [deg]")
+    an.add_argument("--free-vertical", action="store_true", help="do not hold the height")
+    an.add_argument("--runs", type=int, default=100, help="Monte Carlo runs (default 100)")
+    an.add_argument("--seed", type=int, default=0, help="Monte Carlo seed")
+    an.add_argument("--threads", type=int, default=0, help="local threads (default: all)")
+    an.add_argument("--scheduler", default=None, help="Dask scheduler, tcp://HOST:PORT")
+    an.add_argument("--compare", action="store_true", help="montecarlo: also the covariance")
+    an.add_argument("--at", type=float, default=None, help="time [s] (default: the end)")
+    an.add_argument("--json", action="store_true", help="one JSON object of one-sigmas at --at")
+    an.add_argument("--csv", default=None, help="write the one-sigma against time")
+    an.add_argument("--plot", metavar="PNG", default=None, help="plot it")
+    an.add_argument("-q", "--quiet", action="store_true", help="no progress")
+    an.set_defaults(func=_analyze)
     return parser
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    import json
+    import math
+    from pathlib import Path
+
+    import numpy as np
+
+    from . import analyze
+    from .progress import Progress
+
+    if (args.grade is None) == (args.errors is None):
+        print("schuler analyze: give either --grade NAME or --errors ERRORS.toml", file=sys.stderr)
+        return 2
+    errors = args.errors if args.errors is not None else args.grade
+    initial = analyze.initial_sigma(
+        args.initial_position, args.initial_velocity, math.radians(args.initial_attitude_deg)
+    )
+    held = not args.free_vertical
+    cov = mc = None
+    if args.errors is not None:
+        try:
+            errors = analyze.load_errors(args.errors)
+        except (OSError, ValueError) as error:
+            print(f"schuler analyze: {error}", file=sys.stderr)
+            return 2
+    if args.kind in ("covariance", "budget") or args.compare:
+        cov = analyze.covariance(args.profile, errors, args.rate, initial, args.step, held)
+    if args.kind == "montecarlo":
+        with Progress("montecarlo", args.runs, enabled=None if not args.quiet else False) as bar:
+            mc = analyze.montecarlo(
+                args.profile, errors, args.runs, args.seed, args.rate, initial, args.epoch,
+                args.threads, held, args.scheduler,
+                progress=lambda done, total: bar.update(done),
+            )  # fmt: skip
+    result = mc if mc is not None else cov
+    assert result is not None
+    if args.csv:
+        header = "t," + ",".join(f"sigma_{c}" for c in analyze.COMPONENTS)
+        np.savetxt(args.csv, np.column_stack([result.t, result.sigma]), delimiter=",",
+                   header=header, comments="")  # fmt: skip
+    if args.plot:
+        if args.kind == "budget":
+            analyze.plot_budget(Path(args.plot), cov)
+        else:
+            analyze.plot_sigma(Path(args.plot), cov, mc)
+    at = args.at if args.at is not None else float(result.t[-1])
+    if args.json:
+        print(json.dumps(result.at(at)))
+        return 0
+    if args.kind == "budget":
+        print(analyze.format_budget(cov, int(np.argmin(np.abs(cov.t - at)))))
+    else:
+        d = result.at(at)
+        label = "linear covariance" if mc is None else f"Monte Carlo ({args.runs} runs)"
+        print(f"{label}, one-sigma at t = {d['t']:.0f} s:")
+        for key in analyze.JSON_KEYS:
+            print(f"  {key:18s} {d[key]:.6g}")
+        if mc is not None and cov is not None:
+            c = cov.at(at)
+            ratios = [f"{k[6:]} {d[k] / c[k]:.3f}" for k in analyze.JSON_KEYS if c[k] > 0]
+            print("ratio to the linear covariance: " + ", ".join(ratios))
+    for path in (args.csv, args.plot):
+        if path and not args.quiet:
+            print(f"written: {path}")
+    return 0
 
 
 def _version() -> str:

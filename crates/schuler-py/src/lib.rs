@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod analysis;
 mod attitude;
 mod compensation;
 mod convert;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     rotation::register(m)?;
     earth::register(m)?;
+    analysis::register(m)?;
     attitude::register(m)?;
     compensation::register(m)?;
     sim::register(m)?;

@@ -16,7 +16,7 @@ use crate::convert::rows;
 use crate::convert::{get_mat3, get_vec3, unknown_keys};
 use crate::errors::to_py;
 
-type Record = (String, Vec<(String, f64)>);
+pub(crate) type Record = (String, Vec<(String, f64)>);
 
 fn fields(record: &Record) -> Vec<(&str, f64)> {
     record.1.iter().map(|(k, v)| (k.as_str(), *v)).collect()
@@ -289,25 +289,15 @@ impl Block {
     }
 }
 
-/// Build a profile simulation.
-///
-/// `initial` is `(lat, lon, h, v_n, v_e, v_d, heading, pitch, roll)` in SI and radians;
-/// `segments` and `overlays` are `(kind, [(field, value), ...])` with the core's variant and
-/// field names; `errors` is a sensor error model dict (see `grade_model`) or None for an ideal
-/// IMU.
-#[pyfunction]
-#[pyo3(signature = (initial, segments, overlays, rate_hz, errors=None, baro=None, esg=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn profile_simulation(
+/// The trajectory of a profile: `initial` is `(lat, lon, h, v_n, v_e, v_d, heading, pitch,
+/// roll)`, `segments` and `overlays` `(kind, [(field, value), ...])` (errors carry the index of
+/// the segment or overlay).
+pub(crate) fn trajectory_from_records(
     py: Python<'_>,
     initial: [f64; 9],
-    segments: Vec<Record>,
-    overlays: Vec<Record>,
-    rate_hz: f64,
-    errors: Option<&Bound<'_, PyDict>>,
-    baro: Option<[f64; 4]>,
-    esg: Option<EsgArgs>,
-) -> PyResult<ProfileSimulation> {
+    segments: &[Record],
+    overlays: &[Record],
+) -> PyResult<Trajectory> {
     let [lat, lon, h, v_n, v_e, v_d, heading, pitch, roll] = initial;
     let initial = InitialState {
         lat,
@@ -332,7 +322,29 @@ pub fn profile_simulation(
                 .map_err(|e| to_py(py, &e.at(index)))?,
         );
     }
-    let trajectory = Trajectory::new(initial, &segs, &overs).map_err(|e| to_py(py, &e))?;
+    Trajectory::new(initial, &segs, &overs).map_err(|e| to_py(py, &e))
+}
+
+/// Build a profile simulation.
+///
+/// `initial` is `(lat, lon, h, v_n, v_e, v_d, heading, pitch, roll)` in SI and radians;
+/// `segments` and `overlays` are `(kind, [(field, value), ...])` with the core's variant and
+/// field names; `errors` is a sensor error model dict (see `grade_model`) or None for an ideal
+/// IMU.
+#[pyfunction]
+#[pyo3(signature = (initial, segments, overlays, rate_hz, errors=None, baro=None, esg=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn profile_simulation(
+    py: Python<'_>,
+    initial: [f64; 9],
+    segments: Vec<Record>,
+    overlays: Vec<Record>,
+    rate_hz: f64,
+    errors: Option<&Bound<'_, PyDict>>,
+    baro: Option<[f64; 4]>,
+    esg: Option<EsgArgs>,
+) -> PyResult<ProfileSimulation> {
+    let trajectory = trajectory_from_records(py, initial, &segments, &overlays)?;
     let generator = trajectory.imu(rate_hz).map_err(|e| to_py(py, &e))?;
     let total = (trajectory.duration() * rate_hz * (1.0 + 1e-12)).floor() as usize;
     let sensors = match errors {
@@ -477,7 +489,7 @@ const MODEL_KEYS: [&str; 7] = [
 ];
 
 /// A sensor error model from its dict form (SI units; missing fields are zero).
-fn model_from_dict(d: &Bound<'_, PyDict>) -> PyResult<ImuErrorModel> {
+pub(crate) fn model_from_dict(d: &Bound<'_, PyDict>) -> PyResult<ImuErrorModel> {
     let py = d.py();
     unknown_keys(py, "errors", d, &MODEL_KEYS)?;
     let mut m = ImuErrorModel::ideal();

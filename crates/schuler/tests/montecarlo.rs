@@ -86,6 +86,7 @@ fn covariance_and_monte_carlo_agree_on_a_tactical_hour() {
     let per_epoch = (30.0 * RATE_HZ) as usize;
     let mc = MonteCarlo {
         runs: 500,
+        first_run: 0,
         seed: 2026,
         threads: 0,
         samples_per_epoch: per_epoch,
@@ -164,6 +165,7 @@ fn monte_carlo_is_the_same_on_one_thread_and_on_all() {
     let config = NavConfig::default();
     let base = MonteCarlo {
         runs: 12,
+        first_run: 0,
         seed: 99,
         threads: 1,
         samples_per_epoch: 100,
@@ -176,6 +178,14 @@ fn monte_carlo_is_the_same_on_one_thread_and_on_all() {
     let five = monte_carlo(&samples, &start, config, &spec, &odd, &|_, _| {}).expect("mc");
     assert_eq!(one, many);
     assert_eq!(one, five);
+    // Runs 4..12 made apart (as a cluster node would) are the same runs.
+    let tail = MonteCarlo {
+        runs: 8,
+        first_run: 4,
+        ..base
+    };
+    let part = monte_carlo(&samples, &start, config, &spec, &tail, &|_, _| {}).expect("mc");
+    assert_eq!(part.runs[..], one.runs[4..]);
     // Different seeds differ; bad requests are errors naming the argument.
     let other = MonteCarlo { seed: 100, ..base };
     assert_ne!(

@@ -158,26 +158,37 @@ impl Epoch {
         self.by_source.iter().sum()
     }
 
-    /// One-sigma roll, pitch and heading errors \[rad\] of a covariance: with
+    /// Variances of the roll, pitch and heading errors \[rad^2\] of a covariance: with
     /// `C̃_b^n = (I − [φ×]) C_b^n` the body is turned by `−φ` in `n`, and a small turn `δα^n`
     /// changes the Euler angles by `A^{-1} δα^n`, `A = [e_γ e_θ e_ψ]` the NED axes of the
     /// roll, pitch and heading rotations (`e_ψ = [0, 0, 1]`,
-    /// `e_θ = [−sin ψ, cos ψ, 0]`, `e_γ = [cos θ cos ψ, cos θ sin ψ, −sin θ]`).
-    pub fn euler_sigma(&self, p: &NavCovariance) -> Vector3<f64> {
-        let c = &self.c_bn;
-        // Heading and pitch of C_b^n (seed eq 7).
-        let heading = c[(1, 0)].atan2(c[(0, 0)]);
-        let pitch = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
-        let (sp, cp) = heading.sin_cos();
-        let (st, ct) = pitch.sin_cos();
-        let a = Matrix3::new(ct * cp, -sp, 0.0, ct * sp, cp, 0.0, -st, 0.0, 1.0);
-        let p_att = p.fixed_view::<3, 3>(6, 6).into_owned();
-        let Some(inverse) = a.try_inverse() else {
-            return Vector3::repeat(f64::NAN); // pitch at ±90 deg: Euler angles undefined
-        };
-        let e = inverse * p_att * inverse.transpose();
-        Vector3::new(e[(0, 0)].sqrt(), e[(1, 1)].sqrt(), e[(2, 2)].sqrt())
+    /// `e_θ = [−sin ψ, cos ψ, 0]`, `e_γ = [cos θ cos ψ, cos θ sin ψ, −sin θ]`); NaN at pitch
+    /// ±90 deg, where the Euler angles are undefined.
+    pub fn euler_variances(&self, p: &NavCovariance) -> Vector3<f64> {
+        let m = euler_map(&self.c_bn);
+        let e = m * p.fixed_view::<3, 3>(6, 6) * m.transpose();
+        Vector3::new(e[(0, 0)], e[(1, 1)], e[(2, 2)])
     }
+
+    /// One-sigma roll, pitch and heading errors \[rad\] of a covariance
+    /// ([`Epoch::euler_variances`]).
+    pub fn euler_sigma(&self, p: &NavCovariance) -> Vector3<f64> {
+        self.euler_variances(p).map(f64::sqrt)
+    }
+}
+
+/// The map from `φ` to the roll, pitch and heading errors at the attitude `c_bn`:
+/// `−A^{-1}` of [`Epoch::euler_variances`] (NaN at pitch ±90 deg).
+pub fn euler_map(c_bn: &Matrix3<f64>) -> Matrix3<f64> {
+    let c = c_bn;
+    // Heading and pitch of C_b^n (seed eq 7).
+    let heading = c[(1, 0)].atan2(c[(0, 0)]);
+    let pitch = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let (sp, cp) = heading.sin_cos();
+    let (st, ct) = pitch.sin_cos();
+    let a = Matrix3::new(ct * cp, -sp, 0.0, ct * sp, cp, 0.0, -st, 0.0, 1.0);
+    a.try_inverse()
+        .map_or(Matrix3::repeat(f64::NAN), |inverse| -inverse)
 }
 
 /// The one-sigma magnitudes of a matrix's off-diagonal elements in state order.
@@ -258,6 +269,9 @@ fn block_indices(own: usize) -> [usize; 12] {
     k
 }
 
+/// How far \[m\] a trajectory may leave the height a held vertical channel keeps.
+pub const HELD_HEIGHT_TOLERANCE: f64 = 0.5;
+
 /// The covariance propagation along a trajectory (module docs).
 #[derive(Debug, Clone)]
 pub struct Propagator {
@@ -276,6 +290,8 @@ pub struct Propagator {
     sum_dv: Vector3<f64>,
     step_start: Option<TruthState>,
     middle: Option<TruthState>,
+    /// The height held.
+    h0: f64,
 }
 
 impl Propagator {
@@ -327,6 +343,7 @@ impl Propagator {
             sum_dv: Vector3::zeros(),
             step_start: Some(*start),
             middle: None,
+            h0: start.h,
         })
     }
 
@@ -334,8 +351,21 @@ impl Propagator {
     /// completes.
     ///
     /// # Errors
-    /// The errors of [`ErrorModel::system_matrix`] on the truth (a pole, non-finite values).
+    /// The errors of [`ErrorModel::system_matrix`] on the truth (a pole, non-finite values),
+    /// and [`Error::Invalid`] naming `height_held` when the model holds the height and the
+    /// truth leaves it by more than [`HELD_HEIGHT_TOLERANCE`].
     pub fn push(&mut self, sample: &ExactSample, truth: &TruthState) -> Result<Option<Epoch>> {
+        if self.model.height_held && (truth.h - self.h0).abs() > HELD_HEIGHT_TOLERANCE {
+            return Err(Error::invalid(
+                "height_held",
+                format!(
+                    "the trajectory's height changes by {:.1} m at {} s; a held height needs a \
+                     level trajectory (use the free vertical channel)",
+                    truth.h - self.h0,
+                    truth.t
+                ),
+            ));
+        }
         self.sum_dtheta += sample.delta_theta_b;
         self.sum_dv += sample.delta_v_b;
         self.count += 1;
@@ -413,6 +443,12 @@ impl Propagator {
                 }
             }
             _ => {}
+        }
+        if self.model.height_held {
+            for held in [idx::POSITION + 2, idx::VELOCITY + 2] {
+                q.row_mut(held).fill(0.0);
+                q.column_mut(held).fill(0.0);
+            }
         }
         q
     }

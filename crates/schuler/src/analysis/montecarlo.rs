@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::covariance::{ErrorSpec, NavCovariance};
+use super::covariance::{ErrorSpec, NavCovariance, HELD_HEIGHT_TOLERANCE};
 use super::error_model::MISALIGNMENT_ELEMENTS;
 use crate::earth::WGS84;
 use crate::error::{Error, Result};
@@ -42,6 +42,9 @@ pub type RunErrors = Vec<[f64; 9]>;
 pub struct MonteCarlo {
     /// Number of runs.
     pub runs: usize,
+    /// Index of the first run: runs `first_run .. first_run + runs` are made (a cluster node
+    /// makes its share of a larger Monte Carlo; run `r` is the same wherever it is made).
+    pub first_run: u64,
     /// Seed of every random draw.
     pub seed: u64,
     /// Worker threads; 0 takes every core the machine offers.
@@ -50,7 +53,7 @@ pub struct MonteCarlo {
     pub samples_per_epoch: usize,
 }
 
-/// The errors of every run at every epoch.
+/// The errors of every run at every epoch (runs `first_run ..` in order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MonteCarloResult {
     /// Epoch times \[s\].
@@ -184,7 +187,8 @@ pub fn run_one(
 ///
 /// # Errors
 /// [`Error::Invalid`] naming `runs` (0) or `samples_per_epoch` (0, or more than the samples),
-/// and the first error of any run (by run order).
+/// `vertical` when a held height is not the trajectory's, and the first error of any run (by
+/// run order).
 pub fn monte_carlo(
     samples: &[(ExactSample, TruthState)],
     start: &TruthState,
@@ -207,6 +211,22 @@ pub fn monte_carlo(
         ));
     }
     spec.imu.validate()?;
+    if let crate::navigation::Vertical::Hold { h } = config.vertical {
+        if let Some((_, truth)) = samples
+            .iter()
+            .find(|(_, truth)| (truth.h - h).abs() > HELD_HEIGHT_TOLERANCE)
+        {
+            return Err(Error::invalid(
+                "vertical",
+                format!(
+                    "the trajectory leaves the held height {h} m by {:.1} m at {} s; hold the \
+                     height only on a level trajectory",
+                    truth.h - h,
+                    truth.t
+                ),
+            ));
+        }
+    }
     let threads = if mc.threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -232,7 +252,7 @@ pub fn monte_carlo(
                             config,
                             spec,
                             mc.seed,
-                            r as u64,
+                            mc.first_run + r as u64,
                             mc.samples_per_epoch,
                         );
                         mine.push((r, result));

@@ -1,0 +1,185 @@
+//! Error analysis along a simulator profile: the linear covariance with its budget, and the
+//! Monte Carlo of the nonlinear simulator and navigator (`schuler::analysis`).
+//!
+//! Both return the nine errors `[north, east, down (m), v_N, v_E, v_D (m/s), roll, pitch,
+//! heading (rad)]`: the covariance as variances per source, the Monte Carlo as every run's
+//! errors.
+
+use nalgebra::Vector3;
+use numpy::ndarray::Array3;
+use numpy::{PyArray1, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use schuler::analysis::covariance::{euler_map, propagate, ErrorSpec, SOURCES};
+use schuler::analysis::error_model::ErrorModel;
+use schuler::analysis::montecarlo::{monte_carlo, MonteCarlo};
+use schuler::navigation::{NavConfig, Vertical};
+use schuler::rotation::dcm_from_quat;
+
+use crate::errors::to_py;
+use crate::sim::{model_from_dict, trajectory_from_records, Record};
+
+fn spec(errors: &Bound<'_, PyDict>, initial_sigma: [f64; 9]) -> PyResult<ErrorSpec> {
+    let [pn, pe, pd, vn, ve, vd, an, ae, ad] = initial_sigma;
+    Ok(ErrorSpec {
+        position: Vector3::new(pn, pe, pd),
+        velocity: Vector3::new(vn, ve, vd),
+        attitude: Vector3::new(an, ae, ad),
+        imu: model_from_dict(errors)?,
+    })
+}
+
+fn samples_per(py: Python<'_>, arg: &'static str, seconds: f64, rate_hz: f64) -> PyResult<usize> {
+    let n = (seconds * rate_hz).round();
+    if !(n >= 1.0 && (n - seconds * rate_hz).abs() < 1e-6 && n < 1e9) {
+        let e = schuler::Error::invalid(
+            arg,
+            format!("{seconds} s must be a whole number of samples at {rate_hz} Hz"),
+        );
+        return Err(to_py(py, &e));
+    }
+    Ok(n as usize)
+}
+
+/// The covariance along a profile (`initial`, `segments`, `overlays` as for
+/// `profile_simulation`) with the instrument errors `errors` (a sensor-model dict, every
+/// constant term's magnitude its one-sigma) and the one-sigma initial errors `initial_sigma`
+/// (north, east, down [m], NED velocity [m/s], phi N, E, D [rad]), in steps of `step_seconds`:
+/// `t` (n,), `variance` (n, 16, 9) per source, `sources` (names).
+#[pyfunction]
+#[pyo3(signature = (initial, segments, overlays, rate_hz, errors, initial_sigma, step_seconds=1.0, height_held=true))]
+#[allow(clippy::too_many_arguments)]
+pub fn covariance_profile<'py>(
+    py: Python<'py>,
+    initial: [f64; 9],
+    segments: Vec<Record>,
+    overlays: Vec<Record>,
+    rate_hz: f64,
+    errors: &Bound<'py, PyDict>,
+    initial_sigma: [f64; 9],
+    step_seconds: f64,
+    height_held: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let trajectory = trajectory_from_records(py, initial, &segments, &overlays)?;
+    let spec = spec(errors, initial_sigma)?;
+    let per_step = samples_per(py, "step_seconds", step_seconds, rate_hz)?;
+    let samples = trajectory.imu(rate_hz).map_err(|e| to_py(py, &e))?;
+    let start = trajectory.initial_truth();
+    let model = ErrorModel {
+        height_held,
+        ..ErrorModel::default()
+    };
+    let epochs = py
+        .detach(|| propagate(model, spec, &start, samples, per_step))
+        .map_err(|e| to_py(py, &e))?;
+    let n = epochs.len();
+    let mut variance = Array3::<f64>::zeros((n, SOURCES.len(), 9));
+    let mut t = Vec::with_capacity(n);
+    for (k, e) in epochs.iter().enumerate() {
+        t.push(e.t);
+        for (s, p) in e.by_source.iter().enumerate() {
+            for i in 0..6 {
+                variance[(k, s, i)] = p[(i, i)];
+            }
+            let euler = e.euler_variances(p);
+            for i in 0..3 {
+                variance[(k, s, 6 + i)] = euler[i];
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_vec(py, t))?;
+    d.set_item("variance", PyArray3::from_owned_array(py, variance))?;
+    d.set_item("sources", SOURCES.map(|s| s.name()).to_vec())?;
+    Ok(d)
+}
+
+/// Monte Carlo along a profile (arguments as `covariance_profile`): runs `first_run ..
+/// first_run + runs` of `seed` on `threads` threads (0: all), the errors every
+/// `epoch_seconds`; `progress(done, runs)` is called after each run. Returns `t` (n,) and
+/// `errors` (runs, n, 9).
+#[pyfunction]
+#[pyo3(signature = (initial, segments, overlays, rate_hz, errors, initial_sigma, runs, seed, first_run=0, threads=0, epoch_seconds=10.0, height_held=true, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo_profile<'py>(
+    py: Python<'py>,
+    initial: [f64; 9],
+    segments: Vec<Record>,
+    overlays: Vec<Record>,
+    rate_hz: f64,
+    errors: &Bound<'py, PyDict>,
+    initial_sigma: [f64; 9],
+    runs: usize,
+    seed: u64,
+    first_run: u64,
+    threads: usize,
+    epoch_seconds: f64,
+    height_held: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let trajectory = trajectory_from_records(py, initial, &segments, &overlays)?;
+    let spec = spec(errors, initial_sigma)?;
+    let per_epoch = samples_per(py, "epoch_seconds", epoch_seconds, rate_hz)?;
+    let start = trajectory.initial_truth();
+    let generator = trajectory.imu(rate_hz).map_err(|e| to_py(py, &e))?;
+    let config = NavConfig {
+        vertical: if height_held {
+            Vertical::Hold { h: start.h }
+        } else {
+            Vertical::Free
+        },
+        ..NavConfig::default()
+    };
+    let mc = MonteCarlo {
+        runs,
+        first_run,
+        seed,
+        threads,
+        samples_per_epoch: per_epoch,
+    };
+    let report = |done: usize, total: usize| {
+        if let Some(callback) = &progress {
+            Python::attach(|py| {
+                // A failing progress callback must not stop the runs.
+                let _ = callback.call1(py, (done, total));
+            });
+        }
+    };
+    let (samples, result) = py.detach(|| {
+        let samples: Vec<_> = generator.collect();
+        let result = monte_carlo(&samples, &start, config, &spec, &mc, &report);
+        (samples, result)
+    });
+    let result = result.map_err(|e| to_py(py, &e))?;
+    // The truth attitude at each epoch turns phi into roll, pitch and heading errors.
+    let maps: Vec<_> = samples
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| (i + 1) % per_epoch == 0)
+        .map(|(_, (_, truth))| euler_map(&dcm_from_quat(&truth.q_nb)))
+        .collect();
+    let n = result.t.len();
+    let mut errors_out = Array3::<f64>::zeros((result.runs.len(), n, 9));
+    for (r, run) in result.runs.iter().enumerate() {
+        for (k, e) in run.iter().enumerate() {
+            for i in 0..6 {
+                errors_out[(r, k, i)] = e[i];
+            }
+            let euler = maps[k] * Vector3::new(e[6], e[7], e[8]);
+            for i in 0..3 {
+                errors_out[(r, k, 6 + i)] = euler[i];
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_vec(py, result.t))?;
+    d.set_item("errors", PyArray3::from_owned_array(py, errors_out))?;
+    Ok(d)
+}
+
+/// Register the functions of this module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(covariance_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_profile, m)?)?;
+    Ok(())
+}

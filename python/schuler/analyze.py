@@ -1,0 +1,376 @@
+"""Error analysis along a simulator profile (seed: 捷联惯导的误差分析): the linear covariance
+with its budget by error source, and the Monte Carlo of the nonlinear simulator and navigator
+(on every core, or on a Dask cluster).
+
+Both work on the nine errors ``north, east, down`` [m], ``v_n, v_e, v_d`` [m/s] and ``roll,
+pitch, heading`` [rad] (printed in degrees) of the geographic-frame navigator, and read the
+instrument errors as one-sigma values of random draws: a grade preset (``grade_model``) or an
+errors TOML (``load_errors``). The core does the work (``schuler::analysis``): the 48-state
+phi-angle error model, its covariance propagation, and runs that are bit-identical whatever the
+number of threads or machines that make them.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._batch import FloatArray
+from .profile import Profile, load_profile
+from .simulate import grade_model
+
+COMPONENTS = ("north", "east", "down", "v_n", "v_e", "v_d", "roll", "pitch", "heading")
+"""The nine errors, in the order of every array here."""
+
+JSON_KEYS = (
+    "sigma_north_m",
+    "sigma_east_m",
+    "sigma_down_m",
+    "sigma_v_n",
+    "sigma_v_e",
+    "sigma_v_d",
+    "sigma_roll_deg",
+    "sigma_pitch_deg",
+    "sigma_heading_deg",
+)
+"""The one-sigma keys of ``--json --at T`` (metres, m/s, degrees)."""
+
+
+def _records(profile: Profile) -> tuple[list[float], list[Any], list[Any]]:
+    i = profile.initial
+    initial = [i.lat, i.lon, i.h, *i.v_ned, i.heading, i.pitch, i.roll]
+    segments = [(kind, list(values.items())) for kind, values in profile.segments]
+    overlays = [(kind, list(values.items())) for kind, values in profile.overlays]
+    return initial, segments, overlays
+
+
+def load_errors(path: str | Path) -> dict[str, Any]:
+    """An errors TOML: ``grade = "tactical"`` (optional base, default ideal) and ``[gyro]``,
+    ``[accel]`` tables with the sensor-model fields in SI (``bias``, ``noise_density``,
+    ``random_walk``, ``bias_instability``, ``bias_correlation_time``, ``scale_factor``,
+    ``misalignment``), plus ``g_sensitivity`` (3 rows of 3)."""
+    path = Path(path)
+    with path.open("rb") as f:
+        doc = tomllib.load(f)
+    model = grade_model(str(doc.pop("grade", "ideal")))
+    for triad in ("gyro", "accel"):
+        table = doc.pop(triad, {})
+        unknown = set(table) - set(model[triad])
+        if unknown:
+            raise ValueError(f"{path} [{triad}]: unknown field(s) {', '.join(sorted(unknown))}")
+        model[triad].update(table)
+    if "g_sensitivity" in doc:
+        model["g_sensitivity"] = doc.pop("g_sensitivity")
+    if doc:
+        raise ValueError(f"{path}: unknown field(s) {', '.join(sorted(doc))}")
+    return model
+
+
+def _errors(errors: str | dict[str, Any]) -> dict[str, Any]:
+    """A grade name, an errors TOML path or a sensor-model dict, without quantisation (the
+    covariance leaves it out, so the Monte Carlo does too)."""
+    if isinstance(errors, dict):
+        model = {k: (dict(v) if isinstance(v, dict) else v) for k, v in errors.items()}
+    elif str(errors).endswith(".toml"):
+        model = load_errors(errors)
+    else:
+        model = grade_model(str(errors))
+    for triad in ("gyro", "accel"):
+        model[triad]["quantum"] = None
+    model["time_jitter"] = 0.0
+    model["drop_probability"] = 0.0
+    return model
+
+
+def _sigma_at(t: FloatArray, sigma: FloatArray, at: float) -> dict[str, float]:
+    k = int(np.argmin(np.abs(t - at)))
+    s = sigma[k].copy()
+    s[6:] = np.degrees(s[6:])
+    out = {"t": float(t[k])}
+    out.update({key: float(v) for key, v in zip(JSON_KEYS, s, strict=True)})
+    return out
+
+
+@dataclass
+class Covariance:
+    """The linear covariance: ``variance[k, s, i]`` of error ``i`` from source ``s`` at
+    ``t[k]`` (sources add)."""
+
+    t: FloatArray
+    variance: FloatArray
+    sources: list[str]
+
+    @property
+    def sigma(self) -> FloatArray:
+        """Total one-sigma (n, 9)."""
+        return np.sqrt(self.variance.sum(axis=1))
+
+    def at(self, t: float) -> dict[str, float]:
+        """The one-sigma errors at the epoch nearest ``t`` (``JSON_KEYS``, degrees)."""
+        return _sigma_at(self.t, self.sigma, t)
+
+    def budget(self, k: int = -1) -> list[tuple[str, FloatArray]]:
+        """Each source's one-sigma contribution (9,) at epoch ``k``, largest horizontal
+        position first."""
+        rows = [(name, np.sqrt(self.variance[k, s])) for s, name in enumerate(self.sources)]
+        return sorted(rows, key=lambda r: -(r[1][0] ** 2 + r[1][1] ** 2))
+
+
+@dataclass
+class MonteCarloRuns:
+    """Every run's errors ``errors[r, k, i]`` at ``t[k]``."""
+
+    t: FloatArray
+    errors: FloatArray
+
+    @property
+    def sigma(self) -> FloatArray:
+        """Sample one-sigma over the runs (n, 9), about the sample mean."""
+        return self.errors.std(axis=0, ddof=1)
+
+    def at(self, t: float) -> dict[str, float]:
+        """The sample one-sigma at the epoch nearest ``t`` (``JSON_KEYS``, degrees)."""
+        return _sigma_at(self.t, self.sigma, t)
+
+
+def initial_sigma(position: float = 0.0, velocity: float = 0.0, attitude: float = 0.0) -> list:
+    """One-sigma initial errors: ``position`` [m] and ``velocity`` [m/s] horizontal,
+    ``attitude`` [rad] on every axis."""
+    return [position, position, 0.0, velocity, velocity, 0.0, attitude, attitude, attitude]
+
+
+def covariance(
+    profile: Profile | str | Path,
+    errors: str | dict[str, Any],
+    rate_hz: float = 10.0,
+    initial: list[float] | None = None,
+    step: float = 1.0,
+    height_held: bool = True,
+) -> Covariance:
+    """The linear covariance along ``profile`` with the instrument errors ``errors`` (grade
+    name, errors TOML or dict) and one-sigma initial errors ``initial`` (9 numbers, see
+    :func:`initial_sigma`), in steps of ``step`` seconds."""
+    if not isinstance(profile, Profile):
+        profile = load_profile(profile)
+    init, segments, overlays = _records(profile)
+    d = _core.covariance_profile(
+        init,
+        segments,
+        overlays,
+        rate_hz,
+        _errors(errors),
+        initial if initial is not None else [0.0] * 9,
+        step,
+        height_held,
+    )
+    return Covariance(np.asarray(d["t"]), np.asarray(d["variance"]), list(d["sources"]))
+
+
+def _chunk(args: tuple[Any, ...]) -> dict[str, Any]:
+    """One share of a Monte Carlo (a cluster task): ``_core.montecarlo_profile(*args)``."""
+    from schuler import _core as core
+
+    return dict(core.montecarlo_profile(*args))
+
+
+def montecarlo(
+    profile: Profile | str | Path,
+    errors: str | dict[str, Any],
+    runs: int,
+    seed: int = 0,
+    rate_hz: float = 10.0,
+    initial: list[float] | None = None,
+    epoch: float = 10.0,
+    threads: int = 0,
+    height_held: bool = True,
+    scheduler: str | None = None,
+    chunk: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> MonteCarloRuns:
+    """Monte Carlo of ``runs`` runs of ``seed`` along ``profile`` (arguments as
+    :func:`covariance`), the errors every ``epoch`` seconds, on ``threads`` local threads (0:
+    all), or on the Dask cluster at ``scheduler`` (``tcp://HOST:PORT``) in tasks of ``chunk``
+    runs (default: runs spread over the workers' threads). The same seed gives the same
+    runs wherever they are made."""
+    if not isinstance(profile, Profile):
+        profile = load_profile(profile)
+    init, segments, overlays = _records(profile)
+    model = _errors(errors)
+    sigma0 = initial if initial is not None else [0.0] * 9
+    if scheduler is None:
+        d = _core.montecarlo_profile(
+            init, segments, overlays, rate_hz, model, sigma0, runs, seed, 0, threads, epoch,
+            height_held, progress,
+        )  # fmt: skip
+        return MonteCarloRuns(np.asarray(d["t"]), np.asarray(d["errors"]))
+    from dask.distributed import Client, as_completed
+
+    with Client(scheduler) as client:
+        cores = max(sum(client.nthreads().values()), 1)
+        size = chunk or max(1, math.ceil(runs / cores))
+        starts = list(range(0, runs, size))
+        futures = {
+            client.submit(
+                _chunk,
+                (
+                    init,
+                    segments,
+                    overlays,
+                    rate_hz,
+                    model,
+                    sigma0,
+                    min(size, runs - s),
+                    seed,
+                    s,
+                    1,
+                    epoch,
+                    height_held,
+                    None,
+                ),  # fmt: skip
+                pure=False,
+            ): s
+            for s in starts
+        }
+        parts: dict[int, dict[str, Any]] = {}
+        done = 0
+        for future in as_completed(futures):
+            part = future.result()
+            parts[futures[future]] = part
+            done += part["errors"].shape[0]
+            if progress is not None:
+                progress(done, runs)
+    ordered = [parts[s] for s in starts]
+    return MonteCarloRuns(
+        np.asarray(ordered[0]["t"]), np.concatenate([p["errors"] for p in ordered], axis=0)
+    )
+
+
+def plot_sigma(
+    path: Path,
+    cov: Covariance | None = None,
+    mc: MonteCarloRuns | None = None,
+    title: str = "",
+) -> None:
+    """Error against time: the linear one-sigma (and three-sigma) envelopes and, with a Monte
+    Carlo, its runs and sample one-sigma, for horizontal position, velocity and attitude."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    groups = [
+        ((0, 1), "position [m]", 1.0),
+        ((3, 4), "velocity [m/s]", 1.0),
+        ((6, 7, 8), "attitude [deg]", 180 / math.pi),
+    ]
+    for ax, (indices, label, scale) in zip(axes, groups, strict=True):
+        for i in indices:
+            if mc is not None:
+                t = mc.t / 60
+                for run in mc.errors[: min(30, len(mc.errors))]:
+                    ax.plot(t, run[:, i] * scale, color=f"C{i % 3}", alpha=0.08, lw=0.6)
+                ax.plot(t, mc.sigma[:, i] * scale, color=f"C{i % 3}", ls="--", lw=1.2,
+                        label=f"{COMPONENTS[i]} MC 1 sigma")  # fmt: skip
+            if cov is not None:
+                t = cov.t / 60
+                s = cov.sigma[:, i] * scale
+                ax.plot(t, s, color=f"C{i % 3}", lw=1.5, label=f"{COMPONENTS[i]} 1 sigma")
+                ax.plot(t, -s, color=f"C{i % 3}", lw=1.5)
+                ax.plot(t, 3 * s, color=f"C{i % 3}", lw=0.8, ls=":")
+                ax.plot(t, -3 * s, color=f"C{i % 3}", lw=0.8, ls=":")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left", ncol=3)
+    axes[-1].set_xlabel("time [min]")
+    fig.suptitle(title or "navigation error: 1 sigma (solid), 3 sigma (dotted)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_budget(path: Path, cov: Covariance, title: str = "") -> None:
+    """The error budget: each source's share of the horizontal position variance over time
+    (stacked), and the one-sigma contributions at the end as bars."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    horizontal = cov.variance[:, :, 0] + cov.variance[:, :, 1]
+    order = np.argsort(-horizontal[-1])
+    shown = [s for s in order if horizontal[-1, s] > 1e-6 * horizontal[-1].sum()]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 9))
+    top.stackplot(
+        cov.t / 60,
+        [np.sqrt(horizontal.sum(axis=1)) * horizontal[:, s] / horizontal.sum(axis=1).clip(1e-300)
+         for s in shown],
+        labels=[cov.sources[s] for s in shown],
+        colors=plt.cm.tab20(np.arange(len(shown))),
+    )  # fmt: skip
+    top.set_ylabel("horizontal position 1 sigma [m],\nsplit by variance share")
+    top.set_xlabel("time [min]")
+    top.legend(fontsize=7, loc="upper left")
+    top.grid(True, alpha=0.3)
+    end = np.sqrt(cov.variance[-1])
+    names = [cov.sources[s] for s in shown]
+    y = np.arange(len(shown))
+    bottom.barh(
+        y - 0.2, [math.hypot(end[s, 0], end[s, 1]) for s in shown], 0.4, label="position [m]"
+    )
+    bottom.barh(y + 0.2, [np.degrees(end[s, 8]) * 1000 for s in shown], 0.4,
+                label="heading [mdeg]")  # fmt: skip
+    bottom.set_yticks(y, names, fontsize=8)
+    bottom.invert_yaxis()
+    bottom.set_xscale("log")
+    bottom.legend(fontsize=8)
+    bottom.set_title(f"1 sigma contributions at {cov.t[-1] / 60:.1f} min", fontsize=9)
+    fig.suptitle(title or "error budget")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def format_budget(cov: Covariance, k: int = -1) -> str:
+    """The budget at epoch ``k`` as a table (one-sigma contributions, largest first)."""
+    lines = [
+        f"error budget at t = {cov.t[k]:.0f} s (one-sigma contribution of each source alone)",
+        f"{'source':20s} {'north m':>11s} {'east m':>11s} {'v_n m/s':>10s} {'v_e m/s':>10s} "
+        f"{'roll deg':>10s} {'pitch deg':>10s} {'heading deg':>11s}",
+    ]
+    for name, s in cov.budget(k):
+        if not s.any():
+            continue
+        lines.append(
+            f"{name:20s} {s[0]:11.4g} {s[1]:11.4g} {s[3]:10.4g} {s[4]:10.4g} "
+            f"{math.degrees(s[6]):10.4g} {math.degrees(s[7]):10.4g} {math.degrees(s[8]):11.4g}"
+        )
+    total = cov.sigma[k]
+    lines.append(
+        f"{'total':20s} {total[0]:11.4g} {total[1]:11.4g} {total[3]:10.4g} {total[4]:10.4g} "
+        f"{math.degrees(total[6]):10.4g} {math.degrees(total[7]):10.4g} "
+        f"{math.degrees(total[8]):11.4g}"
+    )
+    return "\n".join(lines)
+
+
+__all__ = [
+    "COMPONENTS",
+    "JSON_KEYS",
+    "Covariance",
+    "MonteCarloRuns",
+    "covariance",
+    "format_budget",
+    "initial_sigma",
+    "load_errors",
+    "montecarlo",
+    "plot_budget",
+    "plot_sigma",
+]

@@ -1,0 +1,121 @@
+"""``schuler analyze``: the linear covariance against the Monte Carlo through Python, the same
+Monte Carlo on one thread, on all threads and on a local Dask cluster, the JSON contract and
+what bad requests get. (The one-hour, 500-run check of the issue is in
+``crates/schuler/tests/montecarlo.rs``; the model's Jacobians in ``error_model.rs``.)"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from schuler import analyze
+
+ROOT = Path(__file__).resolve().parents[1]
+LEVEL = """
+[initial]
+lat_deg = 40.0
+lon_deg = 10.0
+h = 500.0
+v_ned = [0.0, 0.0, 0.0]
+heading_deg = 30.0
+pitch_deg = 0.0
+roll_deg = 0.0
+
+[[segment]]
+type = "accelerate"
+duration = 42.0
+acceleration = 2.0
+
+[[segment]]
+type = "turn"
+duration = 32.0
+rate_dps = 3.0
+
+[[segment]]
+type = "hold"
+duration = 526.0
+"""
+
+
+def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "schuler.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="module")
+def level(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("analyze") / "level.toml"
+    path.write_text(LEVEL)
+    return path
+
+
+def test_covariance_and_monte_carlo_agree(level):
+    initial = analyze.initial_sigma(3.0, 0.02, 1e-4)
+    cov = analyze.covariance(level, "tactical", initial=initial)
+    mc = analyze.montecarlo(level, "tactical", runs=300, seed=5, initial=initial, epoch=60.0)
+    assert mc.errors.shape == (300, 10, 9)
+    for t in (300.0, 600.0):
+        c, m = cov.at(t), mc.at(t)
+        assert c["t"] == m["t"] == t
+        for key in analyze.JSON_KEYS:
+            if key in ("sigma_down_m", "sigma_v_d"):
+                continue  # held
+            # 300 runs: the sample sigma scatters by 1/sqrt(2 * 299) = 4 %.
+            assert m[key] / c[key] == pytest.approx(1.0, abs=0.15), (t, key)
+    # The budget's sources add up to the total.
+    assert np.allclose(cov.variance.sum(axis=1), cov.sigma**2)
+    assert cov.sources[0] == "initial_position" and len(cov.sources) == 16
+
+
+def test_monte_carlo_is_the_same_on_threads_and_on_a_dask_cluster(level):
+    distributed = pytest.importorskip("distributed")
+    kwargs = {"runs": 16, "seed": 11, "epoch": 100.0}
+    one = analyze.montecarlo(level, "tactical", threads=1, **kwargs)
+    all_threads = analyze.montecarlo(level, "tactical", threads=0, **kwargs)
+    assert np.array_equal(one.errors, all_threads.errors)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        remote = analyze.montecarlo(level, "tactical", scheduler=cluster.scheduler_address,
+                                    chunk=3, **kwargs)  # fmt: skip
+    assert np.array_equal(one.errors, remote.errors)
+    assert np.array_equal(one.t, remote.t)
+    other = analyze.montecarlo(level, "tactical", threads=0, **{**kwargs, "seed": 12})
+    assert not np.array_equal(one.errors, other.errors)
+
+
+def test_cli_json_budget_plot_and_bad_requests(level, tmp_path):
+    result = run("analyze", "covariance", level, "--grade", "navigation", "--json", "--at", 300)
+    assert result.returncode == 0, result.stderr
+    d = json.loads(result.stdout)
+    assert set(analyze.JSON_KEYS) <= set(d) and d["t"] == 300.0
+    assert d["sigma_north_m"] > 0 and d["sigma_down_m"] == 0.0
+    result = run("analyze", "montecarlo", level, "--grade", "navigation", "--runs", 20,
+                 "--json", "--at", 300, "-q")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert set(analyze.JSON_KEYS) <= set(json.loads(result.stdout))
+    png = tmp_path / "budget.png"
+    result = run("analyze", "budget", level, "--grade", "tactical", "--plot", png)
+    assert result.returncode == 0 and png.stat().st_size > 10_000, result.stderr
+    assert "gyro_bias" in result.stdout and "total" in result.stdout
+    both = run("analyze", "covariance", level, "--grade", "tactical", "--errors", "x.toml")
+    assert both.returncode == 2 and "either --grade" in both.stderr
+    unknown = run("analyze", "covariance", level, "--grade", "superb")
+    assert unknown.returncode == 1 and "superb" in unknown.stderr
+    climbing = ROOT / "examples" / "profiles" / "flight.toml"
+    held = run("analyze", "covariance", climbing, "--grade", "tactical")
+    assert held.returncode == 1 and "height_held" in held.stderr
+    errors = tmp_path / "errors.toml"
+    errors.write_text('grade = "navigation"\n[gyro]\nbias = [1e-8, 1e-8, 1e-8]\nspeed = 3\n')
+    bad = run("analyze", "covariance", level, "--errors", errors)
+    assert bad.returncode == 2 and "unknown field(s) speed" in bad.stderr, bad.stderr
+    assert "Traceback" not in bad.stderr
