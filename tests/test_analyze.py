@@ -119,3 +119,19 @@ def test_cli_json_budget_plot_and_bad_requests(level, tmp_path):
     bad = run("analyze", "covariance", level, "--errors", errors)
     assert bad.returncode == 2 and "unknown field(s) speed" in bad.stderr, bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_closed_form_cases_and_their_plot(tmp_path):
+    """The static closed forms through Python (the forms written again here, independently of
+    the Rust test): within 3 % of each peak over one Schuler period, as the issue asks."""
+    cases = analyze.closed_form(30.0)
+    assert [c.name for c in cases] == list(analyze.CLOSED_FORM_CASES)
+    for case in cases:
+        assert np.abs(case.closed_form).max() > 50.0  # visible
+        assert case.agreement < 0.03, case.name
+    png = tmp_path / "cf.png"
+    result = run("analyze", "closed-form", "--lat", 45, "--plot", png)
+    assert result.returncode == 0, result.stderr
+    assert png.stat().st_size > 10_000 and "vertical_drift" in result.stdout
+    no_profile = run("analyze", "covariance", "--grade", "tactical")
+    assert no_profile.returncode == 2 and "PROFILE" in no_profile.stderr

@@ -713,8 +713,11 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Example: schuler analyze montecarlo examples/profiles/flight.toml --grade "
         "tactical --runs 200 --json --at 400",
     )
-    an.add_argument("kind", choices=["covariance", "budget", "montecarlo"])
-    an.add_argument("profile", help="the TOML profile (as for schuler simulate)")
+    an.add_argument("kind", choices=["covariance", "budget", "montecarlo", "closed-form"])
+    an.add_argument(
+        "profile", nargs="?", help="the TOML profile (as for schuler simulate; not closed-form)"
+    )
+    an.add_argument("--lat", type=float, default=30.0, help="closed-form: latitude [deg]")
     an.add_argument("--grade", default=None, help="sensor grade preset (navigation, tactical, ...)")
     an.add_argument("--errors", metavar="ERRORS.toml", default=None, help="errors TOML")
     an.add_argument("--rate", type=float, default=10.0, help="IMU rate [Hz] (default 10)")
@@ -748,6 +751,24 @@ def _analyze(args: argparse.Namespace) -> int:
     from . import analyze
     from .progress import Progress
 
+    if args.kind == "closed-form":
+        cases = analyze.closed_form(args.lat, rate_hz=args.rate)
+        print(f"at rest at {args.lat:g} deg, height held, one Schuler period: the navigator's "
+              "error against the single-channel forms")  # fmt: skip
+        print(f"{'source':22s} {'size':>12s} {'channel':>8s} {'peak m':>10s} {'worst/peak':>11s}")
+        for case in cases:
+            size, unit, _ = analyze.CLOSED_FORM_CASES[case.name]
+            peak = float(np.abs(case.closed_form).max())
+            print(f"{case.name:22s} {size:9.3g} {unit:>5s} {case.channel:>6s} {peak:10.4g} "
+                  f"{case.agreement:10.2%}")  # fmt: skip
+        if args.plot:
+            analyze.plot_closed_form(Path(args.plot), cases)
+            if not args.quiet:
+                print(f"written: {args.plot}")
+        return 0
+    if args.profile is None:
+        print(f"schuler analyze {args.kind}: give the PROFILE.toml", file=sys.stderr)
+        return 2
     if (args.grade is None) == (args.errors is None):
         print("schuler analyze: give either --grade NAME or --errors ERRORS.toml", file=sys.stderr)
         return 2
