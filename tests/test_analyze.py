@@ -135,3 +135,28 @@ def test_closed_form_cases_and_their_plot(tmp_path):
     assert png.stat().st_size > 10_000 and "vertical_drift" in result.stdout
     no_profile = run("analyze", "covariance", "--grade", "tactical")
     assert no_profile.returncode == 2 and "PROFILE" in no_profile.stderr
+
+
+def test_computational_error_against_rate_and_algorithm(tmp_path):
+    """Exact increments of the example flight (turns, a climb, 25 Hz pitch vibration): only the
+    mechanization's own error remains. It falls with the rate (optimal 2-sample: second order in
+    the update interval for the Earth and transport terms, higher for coning), and a 4-sample
+    update that spans exactly one vibration period (100 Hz) rectifies the coning-correction
+    error of the vehicle's turn rate against the vibration into a steady drift, which a rate
+    off the resonance does not."""
+    flight = ROOT / "examples" / "profiles" / "flight.toml"
+    rows = analyze.computational(flight, [50.0, 100.0, 200.0], ["optimal-2", "optimal-4"])
+    err = {(r.algorithm, r.rate_hz): r for r in rows}
+    assert err["optimal-2", 200.0].position_m < err["optimal-2", 50.0].position_m / 30
+    assert err["optimal-2", 200.0].attitude_deg < err["optimal-2", 50.0].attitude_deg / 30
+    resonant = err["optimal-4", 100.0].attitude_deg
+    assert resonant > 100 * max(
+        err["optimal-4", 50.0].attitude_deg, err["optimal-4", 200.0].attitude_deg
+    )
+    png = tmp_path / "comp.png"
+    result = run("analyze", "computational", flight, "--rates", "50,100",
+                 "--algorithms", "optimal-2,none-1", "--plot", png)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert png.stat().st_size > 10_000 and "none-1" in result.stdout
+    bad = run("analyze", "computational", flight, "--algorithms", "fancy")
+    assert bad.returncode == 2 and "fancy" in bad.stderr

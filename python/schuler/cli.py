@@ -713,11 +713,22 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Example: schuler analyze montecarlo examples/profiles/flight.toml --grade "
         "tactical --runs 200 --json --at 400",
     )
-    an.add_argument("kind", choices=["covariance", "budget", "montecarlo", "closed-form"])
+    an.add_argument(
+        "kind", choices=["covariance", "budget", "montecarlo", "closed-form", "computational"]
+    )
     an.add_argument(
         "profile", nargs="?", help="the TOML profile (as for schuler simulate; not closed-form)"
     )
     an.add_argument("--lat", type=float, default=30.0, help="closed-form: latitude [deg]")
+    an.add_argument(
+        "--rates", default="50,100,200", help="computational: IMU rates [Hz] (default 50,100,200)"
+    )
+    an.add_argument(
+        "--algorithms",
+        default=None,
+        help="computational: comma-separated, of optimal-2, optimal-3, optimal-4, polynomial-3, "
+        "previous-1, none-1 (default all)",
+    )
     an.add_argument("--grade", default=None, help="sensor grade preset (navigation, tactical, ...)")
     an.add_argument("--errors", metavar="ERRORS.toml", default=None, help="errors TOML")
     an.add_argument("--rate", type=float, default=10.0, help="IMU rate [Hz] (default 10)")
@@ -749,6 +760,7 @@ def _analyze(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import analyze
+    from .errors import SchulerError
     from .progress import Progress
 
     if args.kind == "closed-form":
@@ -769,6 +781,22 @@ def _analyze(args: argparse.Namespace) -> int:
     if args.profile is None:
         print(f"schuler analyze {args.kind}: give the PROFILE.toml", file=sys.stderr)
         return 2
+    if args.kind == "computational":
+        rates = [float(x) for x in args.rates.split(",")]
+        algorithms = args.algorithms.split(",") if args.algorithms else None
+        try:
+            rows = analyze.computational(args.profile, rates, algorithms)
+        except ValueError as error:
+            if isinstance(error, SchulerError):
+                raise
+            print(f"schuler analyze: {error}", file=sys.stderr)
+            return 2
+        print(analyze.format_computational(rows))
+        if args.plot:
+            analyze.plot_computational(Path(args.plot), rows)
+            if not args.quiet:
+                print(f"written: {args.plot}")
+        return 0
     if (args.grade is None) == (args.errors is None):
         print("schuler analyze: give either --grade NAME or --errors ERRORS.toml", file=sys.stderr)
         return 2
