@@ -3,13 +3,22 @@
 //!
 //! * [`coarse`]: analytic coarse alignment of a static vehicle (levelling and gyrocompassing by
 //!   the double-vector solution) and the theoretical limits constant sensor errors set on it.
+//! * [`inertial_frame`]: coarse alignment on a swaying or moored base in inertially fixed frames.
+//! * [`fine`]: Kalman-filter fine alignment with zero-velocity measurements.
 //!
 //! Fine alignment, inertial-frame alignment on a moving base, the self-test of the data stream
 //! and instrument calibration are to come (issue 7).
 
 pub mod coarse;
+pub mod fine;
+pub mod inertial_frame;
 
 pub use coarse::{
     coarse_alignment, coarse_alignment_limits, CoarseAlignment, MIN_HORIZONTAL_EARTH_RATE,
     STATIC_SPECIFIC_FORCE_TOLERANCE,
+};
+pub use fine::{fine_alignment, AlignedAttitude, FineAlignment, FineConfig};
+pub use inertial_frame::{
+    gravity_velocity_n0, inertial_frame_alignment, INERTIAL_FRAME_EPOCHS,
+    INERTIAL_FRAME_MAX_RESIDUAL,
 };

@@ -1,0 +1,210 @@
+//! Inertial-frame coarse alignment on a swaying or moored base (seed: 初始对准; the
+//! "inertial-frame" or "apparent-gravity" method).
+//!
+//! On a ship at its mooring the body turns by degrees at periods of seconds, so the means of the
+//! gyro and accelerometer outputs ([`super::coarse_alignment`]) no longer hold the Earth rate
+//! and gravity. Referred to inertially fixed frames, however, the specific force still follows
+//! gravity, which turns with the Earth; the sway only adds a small periodic velocity. With
+//!
+//! * `b0`: the body frame at the start `t0`, frozen inertially; `C_b^{b0}(t)` from the gyro
+//!   increments (`C_b^{b0} ← C_b^{b0} exp([α ×])`, two-sample coning term in `α`);
+//! * `n0`: the NED frame at `t0`, frozen inertially; the NED frame turns against it at
+//!   `ω_ie^n = Ω u`, `u = [cos L, 0, -sin L]`, so `C_n^{n0}(t) = exp(Ω t [u ×])`;
+//!
+//! the integrated specific force in `b0` (with the rotation and two-sample sculling terms of each
+//! increment, [`super::fine`]'s `compensated`),
+//!
+//! `V^{b0}(t) = Σ C_{b(k-1)}^{b0} (Δv + ½ Δθ × Δv + (Δθ_prev × Δv + Δv_prev × Δθ)/12)`,
+//!
+//! equals `C_{n0}^{b0} W(t)` up to the sway's velocity, where, with `f^n = [0, 0, -g]`,
+//!
+//! `W(t) = ∫_0^t C_n^{n0}(s) f^n ds = [t I + (1 - cos Ω t)/Ω [u ×] + (t - sin(Ω t)/Ω) [u ×]²] f^n`
+//!
+//! in closed form (the Rodrigues formula integrated). `C_{b0}^{n0}` is the rotation that best
+//! maps the `V_k = V^{b0}(t_k)` onto the `W_k = W(t_k)` at `K` epochs through the window
+//! (Wahba's problem, weights `1/t_k` for the random walk of the velocity noise, solved by the
+//! SVD of `B = Σ w_k W_k V_k^T`: Markley 1988, J. Astronaut. Sci. 36(3)); the attitude at the
+//! window's end is
+//!
+//! `C_b^n(t1) = C_{n0}^{n(t1)} C_{b0}^{n0} C_b^{b0}(t1)`, `C_{n0}^{n(t1)} = exp(-Ω T [u ×])`.
+//!
+//! (Qin Yongyuan 2006, 秦永元 *惯性导航* §9; Yan Gongmin 2019, 严恭敏 *捷联惯导算法与组合导航原理*
+//! §7.2, the alignment in the inertial frame; Gaiffe et al. 2000, "Highly compact fiber optic
+//! gyrocompass for applications at depths up to 3000 meters", the apparent-gravity method.
+//! Formulas only.)
+//!
+//! **Limits.** The first vector (the gravity direction, growing as `g t`) fixes the tilts, the
+//! second (its drift east, `g Ω cos L t²/2`) the heading. A constant accelerometer bias adds
+//! `∇^{b0} t` and tilts the fit as in the static case; a constant gyro drift turns the computed
+//! `b0` frame at `-ε`, adding `ε × f^n t²/2` to `V`, which the fit reads as a heading error
+//! `ε_E/(Ω cos L)`. To first order the errors are therefore those of
+//! [`super::coarse_alignment_limits`] (Titterton & Weston 2004 eq 10.9-10.11), the
+//! `∇_E tan L / g` heading term included, up to terms of order `Ω T`; the noise adds
+//! `σ_tilt ≈ VRW / (g √T)` and a heading noise of order `√12 ARW / (Ω cos L √T)`
+//! ... scaled by the fit.
+//!
+//! **Uncertainty.** The one-sigma comes from the fit: the linearised least-squares covariance
+//! `P = s² (Σ w_k [Ŵ_k ×]^T [Ŵ_k ×])^{-1}`, `Ŵ_k = Ĉ V_k`, with `s²` the weighted residual
+//! variance `Σ w_k |W_k - Ĉ V_k|² / (3K - 3)` and multiplied by `K/4` to allow for the serial
+//! correlation of the residuals (integrated noise and sway: about four independent pieces of
+//! information per axis in a window). It grows with anything in the window that does not
+//! follow gravity: sway and heave, disturbances, wrong units.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use super::fine::{check_increments, compensated, AlignedAttitude};
+use crate::earth::{normal_gravity, WGS84};
+use crate::error::{check_finite, check_latitude, Error, Result};
+
+/// Number of fit epochs of [`inertial_frame_alignment`].
+pub const INERTIAL_FRAME_EPOCHS: usize = 60;
+
+/// Largest residual of the fit, relative to `|W|` at the window's end, that the data may leave
+/// before they are refused: above it they do not follow gravity turning with the Earth.
+pub const INERTIAL_FRAME_MAX_RESIDUAL: f64 = 0.02;
+
+
+/// `∫_0^t C_n^{n0}(s) f^n ds` for a vehicle fixed on the Earth at latitude `lat` with gravity
+/// `g` (module docs), in `n0` \[m/s\].
+pub fn gravity_velocity_n0(lat: f64, g: f64, t: f64) -> Vector3<f64> {
+    let omega = WGS84.omega_ie;
+    let u = Vector3::new(lat.cos(), 0.0, -lat.sin());
+    let f_n = Vector3::new(0.0, 0.0, -g);
+    let ux_f = u.cross(&f_n);
+    let ux2_f = u.cross(&ux_f);
+    let a = omega * t;
+    f_n * t + ux_f * ((1.0 - a.cos()) / omega) + ux2_f * (t - a.sin() / omega)
+}
+
+/// Inertial-frame coarse alignment on the increments `delta_theta` \[rad\] and `delta_v`
+/// \[m/s\] (body, one row per sample of interval `dt` \[s\]) of a vehicle moored at latitude
+/// `lat` \[rad\], height `h` \[m\]: the attitude at the last sample and its one-sigma
+/// (module docs).
+///
+/// # Errors
+/// - [`Error::Shape`] naming `delta_v` when the lengths differ, `delta_theta` for fewer than
+///   `2 * INERTIAL_FRAME_EPOCHS` samples;
+/// - [`Error::NonFinite`] naming `delta_theta` or `delta_v` and the row, `dt`, `lat` or `h`;
+///   [`Error::Invalid`] for a non-positive `dt`; `lat` within about 3 deg of a pole;
+/// - [`Error::Invalid`] naming `delta_v` when the mean specific force is not gravity (not m/s,
+///   or not a moored vehicle), `delta_theta` when the fit leaves a residual above
+///   [`INERTIAL_FRAME_MAX_RESIDUAL`] (the gyro data are not rad increments, or the vehicle
+///   travels).
+pub fn inertial_frame_alignment(
+    delta_theta: &[Vector3<f64>],
+    delta_v: &[Vector3<f64>],
+    dt: f64,
+    lat: f64,
+    h: f64,
+    arw: f64,
+    vrw: f64,
+) -> Result<AlignedAttitude> {
+    check_increments(delta_theta, delta_v, dt, 2 * INERTIAL_FRAME_EPOCHS)?;
+    check_latitude("lat", lat)?;
+    check_finite("h", h)?;
+    for (arg, value) in [("arw", arw), ("vrw", vrw)] {
+        check_finite(arg, value)?;
+        if value < 0.0 {
+            return Err(Error::invalid(arg, format!("must not be negative, got {value}")));
+        }
+    }
+    if lat.cos() < super::coarse::MIN_HORIZONTAL_EARTH_RATE {
+        return Err(Error::invalid(
+            "lat",
+            "too near a pole: the heading is not observable from the Earth rate",
+        ));
+    }
+    let g = normal_gravity(lat, h);
+    let n = delta_theta.len();
+    let mean_f = delta_v.iter().sum::<Vector3<f64>>() / (n as f64 * dt);
+    if (mean_f.norm() - g).abs() > super::coarse::STATIC_SPECIFIC_FORCE_TOLERANCE {
+        return Err(Error::invalid(
+            "delta_v",
+            format!(
+                "the mean |f| = {:.4} m/s^2 is not the {g:.4} m/s^2 of gravity: not a moored \
+                 vehicle, or not velocity increments in m/s",
+                mean_f.norm()
+            ),
+        ));
+    }
+    let mut q = UnitQuaternion::identity(); // C_b^{b0}
+    let mut vel = Vector3::zeros();
+    let (mut dtheta_prev, mut dv_prev) = (Vector3::zeros(), Vector3::zeros());
+    let mut b = Matrix3::zeros();
+    // The epochs (V_k, W_k, w_k) are kept for the residuals: a fixed-size buffer.
+    let mut epochs = [(Vector3::zeros(), Vector3::zeros(), 0.0); INERTIAL_FRAME_EPOCHS];
+    let mut next = 0usize;
+    for k in 0..n {
+        let (alpha, dv_b) = compensated(&delta_theta[k], &delta_v[k], &dtheta_prev, &dv_prev);
+        vel += q * dv_b;
+        q *= UnitQuaternion::from_scaled_axis(alpha);
+        q.renormalize_fast();
+        dtheta_prev = delta_theta[k];
+        dv_prev = delta_v[k];
+        // Epoch j ends at sample round((j + 1) n / K) - 1.
+        if next < INERTIAL_FRAME_EPOCHS && k + 1 == ((next + 1) * n) / INERTIAL_FRAME_EPOCHS {
+            let t = (k + 1) as f64 * dt;
+            let w = gravity_velocity_n0(lat, g, t);
+            let weight = 1.0 / t;
+            b += weight * w * vel.transpose();
+            epochs[next] = (vel, w, weight);
+            next += 1;
+        }
+    }
+    let svd = b.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return Err(Error::invalid("delta_v", "the fit failed (degenerate data)"));
+    };
+    let d = (u * v_t).determinant().signum();
+    let c_n0_b0 = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t;
+    // Residuals per NED axis of n0, and the linearised covariance of the fit.
+    let mut s2 = Vector3::zeros();
+    for (v_k, w_k, weight) in &epochs[..next] {
+        let r = w_k - c_n0_b0 * v_k;
+        s2 += *weight * r.component_mul(&r);
+    }
+    let s2 = s2 / (next as f64 - 1.0);
+    let s_inv = Matrix3::from_diagonal(&s2.map(|s| 1.0 / s.max(1e-30)));
+    let mut normal = Matrix3::zeros();
+    for (v_k, _, weight) in &epochs[..next] {
+        let hx = (c_n0_b0 * v_k).cross_matrix();
+        normal += *weight * hx.transpose() * s_inv * hx;
+    }
+    let t1 = n as f64 * dt;
+    let w_end = gravity_velocity_n0(lat, g, t1);
+    let worst = epochs[..next]
+        .iter()
+        .map(|(v_k, w_k, _)| (w_k - c_n0_b0 * v_k).norm())
+        .fold(0.0, f64::max);
+    if worst > INERTIAL_FRAME_MAX_RESIDUAL * w_end.norm() {
+        return Err(Error::invalid(
+            "delta_theta",
+            format!(
+                "the integrated specific force departs from gravity turning with the Earth by \
+                 {:.3} m/s of {:.1}: the gyro data are not angle increments in rad, or the \
+                 vehicle travels",
+                worst,
+                w_end.norm()
+            ),
+        ));
+    }
+    let p_fit = normal
+        .try_inverse()
+        .map(|inv| inv * (next as f64 / 4.0))
+        .unwrap_or_else(|| Matrix3::identity() * f64::INFINITY);
+    // The noise model (module docs): tilt from the angle random walk since the fit's mean and
+    // the velocity random walk, heading from the integrated angle random walk.
+    let omega_h = WGS84.omega_ie * lat.cos();
+    let tilt2 = arw * arw * t1 / 2.0 + vrw * vrw / (g * g * t1);
+    let heading2 = 4.0 * arw * arw / (3.0 * omega_h * omega_h * t1)
+        + arw * arw * t1 / 2.0
+        + tilt2 * lat.tan().powi(2);
+    let p_n0 = p_fit + Matrix3::from_diagonal(&Vector3::new(tilt2, tilt2, heading2));
+    let u_axis = Vector3::new(lat.cos(), 0.0, -lat.sin());
+    let c_n1_n0 = UnitQuaternion::from_scaled_axis(-u_axis * (WGS84.omega_ie * t1))
+        .to_rotation_matrix()
+        .into_inner();
+    let c_nb = c_n1_n0 * c_n0_b0 * q.to_rotation_matrix().into_inner();
+    let p = c_n1_n0 * p_n0 * c_n1_n0.transpose();
+    Ok(AlignedAttitude::new(&c_nb, &p))
+}
