@@ -8,8 +8,7 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, Vector3};
 use schuler::earth::{normal_gravity, omega_ie_n, WGS84};
 use schuler::init::{
-    coarse_alignment, coarse_alignment_limits, fine_alignment, inertial_frame_alignment,
-    FineConfig,
+    coarse_alignment, coarse_alignment_limits, fine_alignment, inertial_frame_alignment, FineConfig,
 };
 use schuler::rotation::{attitude_matrix, dcm_from_quat, rotvec_from_dcm};
 use schuler::sim::sensors::Rng;
@@ -44,12 +43,8 @@ fn static_data(
     let f_b = c_bn * Vector3::new(0.0, 0.0, -normal_gravity(lat, h)) + bias;
     let w_b = c_bn * omega_ie_n(&WGS84, lat) + drift;
     let mut noise = |s: f64| Vector3::new(rng.normal(), rng.normal(), rng.normal()) * s;
-    let dtheta = (0..n)
-        .map(|_| w_b * dt + noise(arw * dt.sqrt()))
-        .collect();
-    let dv = (0..n)
-        .map(|_| f_b * dt + noise(vrw * dt.sqrt()))
-        .collect();
+    let dtheta = (0..n).map(|_| w_b * dt + noise(arw * dt.sqrt())).collect();
+    let dv = (0..n).map(|_| f_b * dt + noise(vrw * dt.sqrt())).collect();
     (dtheta, dv)
 }
 
@@ -148,7 +143,10 @@ fn inertial_frame_alignment_on_a_moored_ship_reaches_the_bias_limits() {
         Ok(c) => {
             let ec = phi(&c.c_nb, &c_nb_true);
             println!("static coarse on sway: phi {ec:?}");
-            assert!(ec.z.abs() > 10.0 * e.z.abs().max(sigma.z), "{ec:?} vs {e:?}");
+            assert!(
+                ec.z.abs() > 10.0 * e.z.abs().max(sigma.z),
+                "{ec:?} vs {e:?}"
+            );
         }
     }
 }
@@ -163,7 +161,9 @@ fn inertial_frame_alignment_on_a_static_base_agrees_with_coarse() {
     let bias = Vector3::new(4e-4, -6e-4, 3e-4);
     let drift = Vector3::new(-0.01, 0.015, 0.01) * DPH;
     let mut rng = Rng::new(3);
-    let (dtheta, dv) = static_data(&c_bn, lat, 50.0, 100.0, 300.0, &bias, &drift, 0.0, 0.0, &mut rng);
+    let (dtheta, dv) = static_data(
+        &c_bn, lat, 50.0, 100.0, 300.0, &bias, &drift, 0.0, 0.0, &mut rng,
+    );
     let a = inertial_frame_alignment(&dtheta, &dv, 0.01, lat, 50.0, 0.0, 0.0).unwrap();
     let n = dtheta.len() as f64;
     let f_mean = dv.iter().sum::<Vector3<f64>>() / (n * 0.01);
@@ -213,4 +213,179 @@ fn inertial_frame_sigma_matches_the_scatter_over_runs() {
     println!("inertial frame: RMS error/sigma over {runs} runs (N, E, D): {rms:?}");
     assert!(rms.iter().all(|&r| r < 1.35), "{rms:?}");
     assert!(rms.z > 0.6, "{rms:?}");
+}
+
+/// Fine alignment from a coarse attitude (turned by a further 0.5 deg in heading), with constant
+/// biases of
+/// 50-90 µg and drifts of 0.01-0.02 deg/h and small noise (ARW 0.001 deg/√h, VRW 1 µg/√Hz):
+/// once the filter has settled the attitude error equals the limits of
+/// `coarse_alignment_limits` (Titterton & Weston eq 10.9-10.11) within 2 % per axis. Settling:
+/// the level within 2 % after 60 s, the heading after 240 s (measured on prefixes of the run,
+/// printed); the assertion is at 300 s and 600 s.
+#[test]
+fn fine_alignment_converges_to_the_limits_of_constant_errors() {
+    let lat = 34.0 * DEG;
+    let h = 380.0;
+    let c_bn = attitude_matrix(-90.6 * DEG, 0.9 * DEG, 0.4 * DEG);
+    let c_nb_true = c_bn.transpose();
+    let bias = Vector3::new(5e-4, -9e-4, 7e-4);
+    let drift = Vector3::new(0.01, -0.02, 0.015) * DPH;
+    let (arw, vrw) = (1e-5 * DEG / 60.0, 0.01 * UG);
+    let mut rng = Rng::new(11);
+    let (dtheta, dv) = static_data(
+        &c_bn, lat, h, 100.0, 600.0, &bias, &drift, arw, vrw, &mut rng,
+    );
+    // The start: the coarse alignment of the first 30 s, turned by a further 0.5 deg in heading.
+    let n0 = 3000;
+    let f_mean = dv[..n0].iter().sum::<Vector3<f64>>() / 30.0;
+    let w_mean = dtheta[..n0].iter().sum::<Vector3<f64>>() / 30.0;
+    let coarse = coarse_alignment(&f_mean, &w_mean, lat, h).unwrap();
+    let start = nalgebra::UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, -0.5 * DEG))
+        .to_rotation_matrix()
+        .into_inner()
+        * coarse.c_nb;
+    println!("start phi {:?}", phi(&start, &c_nb_true));
+    let config = FineConfig {
+        update_period: 0.1,
+        arw,
+        vrw,
+        velocity_sigma: 1e-4,
+        accel_bias_sigma: 100.0 * UG,
+        gyro_bias_sigma: 0.05 * DPH,
+        ..FineConfig::default()
+    };
+    let limits = coarse_alignment_limits(
+        &(c_nb_true * bias),
+        &(c_nb_true * drift),
+        lat,
+        normal_gravity(lat, h),
+    );
+    println!("limits {limits:?}");
+    for seconds in [30, 60, 120, 180, 240, 300, 450, 600] {
+        let n = seconds * 100;
+        let a = fine_alignment(&dtheta[..n], &dv[..n], 0.01, lat, h, &start, &config).unwrap();
+        let e = phi(&a.attitude.c_nb, &c_nb_true);
+        let rel = (e - limits).component_div(&limits);
+        println!(
+            "{seconds:4} s: phi/limit - 1 = {:+.4} {:+.4} {:+.4}; sigma {:.2e} {:.2e} {:.2e} rad",
+            rel.x,
+            rel.y,
+            rel.z,
+            a.attitude.phi_covariance[(0, 0)].sqrt(),
+            a.attitude.phi_covariance[(1, 1)].sqrt(),
+            a.attitude.phi_covariance[(2, 2)].sqrt()
+        );
+        if seconds >= 120 {
+            assert!(rel.amax() < 0.02, "{seconds} s: {rel:?}");
+        }
+    }
+}
+
+/// Covariance consistency of the fine alignment: 60 runs with the start error, the biases and
+/// drifts drawn from the filter's own prior and white noise at its own densities; the mean NEES
+/// of `φ` (3 dof) at the end must lie within the two-sided 99 % interval of `χ²(3 · 60)/60`
+/// (Wilson & Hilferty 1931: `χ²_p(k) ≈ k (1 - 2/(9k) + z_p √(2/(9k)))³`, `z = ±2.5758`).
+#[test]
+fn fine_alignment_covariance_is_consistent_over_monte_carlo_runs() {
+    let lat = 40.0 * DEG;
+    let h = 100.0;
+    let config = FineConfig {
+        update_period: 0.5,
+        arw: 0.005 * DEG / 60.0,
+        vrw: 20.0 * UG,
+        gyro_bias_sigma: 0.02 * DPH,
+        accel_bias_sigma: 100.0 * UG,
+        attitude_sigma: Vector3::new(0.05, 0.05, 1.0) * DEG,
+        velocity_sigma: 1e-4,
+    };
+    let runs = 60;
+    let mut rng = Rng::new(2024);
+    let mut nees_sum = 0.0;
+    let mut per_axis = Vector3::zeros();
+    for run in 0..runs {
+        let heading = 360.0 * DEG * rng.uniform();
+        let c_bn = attitude_matrix(heading, 0.5 * DEG * rng.normal(), 0.5 * DEG * rng.normal());
+        let c_nb_true = c_bn.transpose();
+        let gauss =
+            |rng: &mut Rng, s: f64| Vector3::new(rng.normal(), rng.normal(), rng.normal()) * s;
+        let bias = gauss(&mut rng, config.accel_bias_sigma);
+        let drift = gauss(&mut rng, config.gyro_bias_sigma);
+        let phi0 = gauss(&mut rng, 1.0).component_mul(&config.attitude_sigma);
+        let (dtheta, dv) = static_data(
+            &c_bn, lat, h, 50.0, 240.0, &bias, &drift, config.arw, config.vrw, &mut rng,
+        );
+        let start = nalgebra::UnitQuaternion::from_scaled_axis(-phi0)
+            .to_rotation_matrix()
+            .into_inner()
+            * c_nb_true;
+        let a = fine_alignment(&dtheta, &dv, 0.02, lat, h, &start, &config).unwrap();
+        let e = phi(&a.attitude.c_nb, &c_nb_true);
+        let p = a.attitude.phi_covariance;
+        nees_sum += e.dot(&(p.try_inverse().unwrap() * e));
+        per_axis += e.component_mul(&e).component_div(&p.diagonal());
+        if run < 3 {
+            println!(
+                "run {run}: phi {e:?} sigma {:?} inflation {}",
+                p.diagonal().map(f64::sqrt),
+                a.covariance_inflation
+            );
+        }
+    }
+    let nees = nees_sum / runs as f64;
+    let k = 3.0 * runs as f64;
+    let chi2 = |z: f64| k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3);
+    let (lo, hi) = (chi2(-2.5758) / runs as f64, chi2(2.5758) / runs as f64);
+    println!(
+        "mean NEES of phi over {runs} runs: {nees:.3} (99 % interval [{lo:.3}, {hi:.3}]); per axis {:?}",
+        per_axis / runs as f64
+    );
+    assert!(
+        (lo..=hi).contains(&nees),
+        "NEES {nees} outside [{lo}, {hi}]"
+    );
+}
+
+/// Bad input is refused with errors naming the argument and, for a sample, its row.
+#[test]
+fn bad_input_names_the_argument_and_the_row() {
+    let lat = 40.0 * DEG;
+    let c_bn = attitude_matrix(0.3, 0.01, 0.0);
+    let z = Vector3::zeros();
+    let mut rng = Rng::new(5);
+    let (dtheta, dv) = static_data(&c_bn, lat, 0.0, 100.0, 20.0, &z, &z, 0.0, 0.0, &mut rng);
+    let c0 = c_bn.transpose();
+    let cfg = FineConfig::default();
+    let fine = |dth: &[Vector3<f64>], dvv: &[Vector3<f64>], c: &Matrix3<f64>, cfg: &FineConfig| {
+        fine_alignment(dth, dvv, 0.01, lat, 0.0, c, cfg).unwrap_err()
+    };
+    // NaN in row 7.
+    let mut bad = dv.clone();
+    bad[7].y = f64::NAN;
+    let e = fine(&dtheta, &bad, &c0, &cfg);
+    assert_eq!((e.arg(), e.index()), ("delta_v", Some(7)));
+    let e = inertial_frame_alignment(&dtheta, &bad, 0.01, lat, 0.0, 0.0, 0.0).unwrap_err();
+    assert_eq!((e.arg(), e.index()), ("delta_v", Some(7)));
+    // The vehicle moves from 5.5 s on: the one-second block from row 500 is refused.
+    let mut moving = dv.clone();
+    for v in &mut moving[550..620] {
+        *v += Vector3::new(3.0, 0.0, 0.0) * 0.01;
+    }
+    let e = fine(&dtheta, &moving, &c0, &cfg);
+    assert_eq!((e.arg(), e.index()), ("delta_v", Some(500)));
+    // Rates where increments are expected, specific force in the wrong unit.
+    let rates: Vec<_> = dtheta.iter().map(|w| w / 0.01).collect();
+    assert_eq!(fine(&rates, &dv, &c0, &cfg).arg(), "delta_theta");
+    let e = inertial_frame_alignment(&rates, &dv, 0.01, lat, 0.0, 0.0, 0.0).unwrap_err();
+    assert_eq!(e.arg(), "delta_theta");
+    let milli_g: Vec<_> = dv.iter().map(|v| v * 1000.0 / 9.80665).collect();
+    assert_eq!(fine(&dtheta, &milli_g, &c0, &cfg).arg(), "delta_v");
+    // Lengths, the start attitude, the settings, the latitude.
+    assert_eq!(fine(&dtheta, &dv[1..], &c0, &cfg).arg(), "delta_v");
+    assert_eq!(fine(&dtheta, &dv, &(c0 * 1.1), &cfg).arg(), "c_nb0");
+    let neg = FineConfig { arw: -1.0, ..cfg };
+    assert_eq!(fine(&dtheta, &dv, &c0, &neg).arg(), "arw");
+    let e = fine_alignment(&dtheta, &dv, 0.01, 89.0 * DEG, 0.0, &c0, &cfg).unwrap_err();
+    assert_eq!(e.arg(), "lat");
+    let e = fine_alignment(&dtheta, &dv, -0.01, lat, 0.0, &c0, &cfg).unwrap_err();
+    assert_eq!(e.arg(), "dt");
 }

@@ -97,7 +97,11 @@ impl AlignedAttitude {
                 let p = inv * p_phi * inv.transpose();
                 (p[(0, 0)].sqrt(), p[(1, 1)].sqrt(), p[(2, 2)].sqrt())
             }
-            _ => (f64::INFINITY, p_phi[(0, 0)].max(p_phi[(1, 1)]).sqrt(), f64::INFINITY),
+            _ => (
+                f64::INFINITY,
+                p_phi[(0, 0)].max(p_phi[(1, 1)]).sqrt(),
+                f64::INFINITY,
+            ),
         };
         AlignedAttitude {
             c_nb: *c_nb,
@@ -220,7 +224,10 @@ pub(crate) fn check_increments(
     }
     check_finite("dt", dt)?;
     if dt <= 0.0 {
-        return Err(Error::invalid("dt", format!("must be positive, got {dt} s")));
+        return Err(Error::invalid(
+            "dt",
+            format!("must be positive, got {dt} s"),
+        ));
     }
     for (arg, series) in [("delta_theta", delta_theta), ("delta_v", delta_v)] {
         for (i, v) in series.iter().enumerate() {
@@ -239,9 +246,9 @@ pub(crate) fn check_increments(
 }
 
 /// Check that the data are those of a vehicle at rest in m/s and rad increments: the mean
-/// specific force of every block of `block` samples (and of the whole) within
-/// [`STATIC_SPECIFIC_FORCE_TOLERANCE`] of gravity (naming `delta_v` and the block's first
-/// row), the mean rate below `3 Ω` (naming `delta_theta`).
+/// specific force within [`STATIC_SPECIFIC_FORCE_TOLERANCE`] of gravity in magnitude, and that
+/// of every block of `block` samples within it of the whole window's mean vector (naming
+/// `delta_v` and the block's first row), the mean rate below `3 Ω` (naming `delta_theta`).
 fn check_static(
     delta_theta: &[Vector3<f64>],
     delta_v: &[Vector3<f64>],
@@ -263,15 +270,16 @@ fn check_static(
     }
     for (k, chunk) in delta_v.chunks(block).enumerate() {
         let f = chunk.iter().sum::<Vector3<f64>>() / (chunk.len() as f64 * dt);
-        if (f.norm() - g).abs() > STATIC_SPECIFIC_FORCE_TOLERANCE {
+        if (f - mean_f).norm() > STATIC_SPECIFIC_FORCE_TOLERANCE {
             return Err(Error::Invalid {
                 arg: "delta_v",
                 row: Row(Some(k * block)),
                 reason: format!(
-                    "|f| = {:.4} m/s^2 over {} samples from here: the vehicle moves; fine \
-                     alignment needs it at rest",
-                    f.norm(),
-                    chunk.len()
+                    "the mean specific force over {} samples from here differs by {:.4} m/s^2 \
+                     from that of the whole window: the vehicle moves; fine alignment needs it \
+                     at rest",
+                    chunk.len(),
+                    (f - mean_f).norm()
                 ),
             });
         }
@@ -301,9 +309,8 @@ pub(crate) fn compensated(
     dv_prev: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
     let alpha = dtheta + dtheta_prev.cross(dtheta) / 12.0;
-    let dv_rot = dv
-        + 0.5 * dtheta.cross(dv)
-        + (dtheta_prev.cross(dv) + dv_prev.cross(dtheta)) / 12.0;
+    let dv_rot =
+        dv + 0.5 * dtheta.cross(dv) + (dtheta_prev.cross(dv) + dv_prev.cross(dtheta)) / 12.0;
     (alpha, dv_rot)
 }
 
@@ -331,8 +338,9 @@ fn chi2_mean_bound(count: usize) -> f64 {
 /// - [`Error::NonFinite`] naming `delta_theta` or `delta_v` and the row, `dt`, `lat`, `h` or a
 ///   config field; [`Error::Invalid`] for a non-positive `dt` or config value;
 /// - [`Error::NotRotation`] naming `c_nb0`;
-/// - [`Error::Invalid`] naming `delta_v` (and the first row of the block) when the specific
-///   force is not gravity over a one-second block (the vehicle moves, or the data are not m/s),
+/// - [`Error::Invalid`] naming `delta_v` when the mean specific force is not gravity (not m/s,
+///   not at rest), and the first row of a one-second block whose mean differs from the
+///   window's by more than [`STATIC_SPECIFIC_FORCE_TOLERANCE`] (the vehicle moves);
 ///   `delta_theta` when the mean rate is above `3 Ω` (not at rest, or not rad), `lat` within
 ///   about 3 deg of a pole (the heading is not observable there).
 #[allow(clippy::too_many_arguments)]
@@ -367,8 +375,7 @@ pub fn fine_alignment(
     let earth_turn = UnitQuaternion::from_scaled_axis(-w_ie * dt);
     let mut q = UnitQuaternion::from_matrix(c_nb0);
     let mut v = Vector3::zeros();
-    let mut gyro_bias = Vector3::zeros();
-    let mut accel_bias = Vector3::zeros();
+    let mut x_bias = Vec12::zeros();
 
     let mut p = Mat12::zeros();
     for i in 0..3 {
@@ -388,12 +395,10 @@ pub fn fine_alignment(
     let mut updates = 0usize;
 
     let (mut dtheta_prev, mut dv_prev) = (Vector3::zeros(), Vector3::zeros());
-    let mut f_sum = Vector3::zeros();
-    let mut c_sum = Matrix3::zeros();
     let mut in_interval = 0usize;
     for k in 0..n {
-        let dtheta = delta_theta[k] - gyro_bias * dt;
-        let dv = delta_v[k] - accel_bias * dt;
+        let dtheta = delta_theta[k];
+        let dv = delta_v[k];
         let (alpha, dv_b) = compensated(&dtheta, &dv, &dtheta_prev, &dv_prev);
         let dv_n = q * dv_b;
         v += dv_n + (g_n - 2.0 * w_ie.cross(&v)) * dt;
@@ -401,22 +406,26 @@ pub fn fine_alignment(
         q.renormalize_fast();
         dtheta_prev = dtheta;
         dv_prev = dv;
-        f_sum += dv_n;
-        c_sum += q.to_rotation_matrix().into_inner();
         in_interval += 1;
         if in_interval < m && k + 1 < n {
             continue;
         }
         // Predict over the interval.
         let t = in_interval as f64 * dt;
-        let c = c_sum / in_interval as f64;
-        let f_n = f_sum / t;
+        // At rest the true specific force is -g^n: linearising about it rather than about the
+        // computed f^n (tilted by the attitude error still to be found) keeps the unobservable
+        // directions of the model fixed, so that early large errors do not feed spurious
+        // information into the heading through products of tilt and heading errors.
+        let f_n = -g_n;
         let mut f = Mat12::zeros();
         f.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(&w_ie)));
-        f.fixed_view_mut::<3, 3>(0, 6).copy_from(&(-c));
+        f.fixed_view_mut::<3, 3>(0, 6)
+            .copy_from(&(-Matrix3::identity()));
         f.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(&f_n));
-        f.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-2.0 * skew(&w_ie)));
-        f.fixed_view_mut::<3, 3>(3, 9).copy_from(&c);
+        f.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-2.0 * skew(&w_ie)));
+        f.fixed_view_mut::<3, 3>(3, 9)
+            .copy_from(&Matrix3::identity());
         let ft = f * t;
         let phi = Mat12::identity() + ft + ft * ft * 0.5;
         let q_d = (phi * q_c * phi.transpose() + q_c) * (0.5 * t);
@@ -431,25 +440,29 @@ pub fn fine_alignment(
         };
         let p_h = p.fixed_view::<12, 3>(0, 3).into_owned();
         let gain = p_h * s_inv;
-        let x: Vec12 = gain * v;
-        let nis = v.dot(&(s_inv * v));
+        // Prediction of the state: φ and δv are zero after the last feedback, the drift and
+        // bias states carry over.
+        let x_pred: Vec12 = phi * x_bias;
+        let innovation = v - x_pred.fixed_rows::<3>(3);
+        let x: Vec12 = x_pred + gain * innovation;
+        let nis = innovation.dot(&(s_inv * innovation));
         if 2 * (updates + 1) > total_updates {
             nis_sum += nis;
             nis_count += 1;
         }
         let mut i_kh = Mat12::identity();
-        i_kh.fixed_view_mut::<12, 3>(0, 3).copy_from(&(-gain));
+        let mut columns = i_kh.fixed_view_mut::<12, 3>(0, 3);
+        columns -= gain;
         p = i_kh * p * i_kh.transpose() + gain * r * gain.transpose();
         p = (p + p.transpose()) * 0.5;
-        // Close the loop.
+        // Close the loop on the attitude and the velocity; the drift and bias estimates stay in
+        // the state (the increments are not compensated during the run).
         let dphi = x.fixed_rows::<3>(0).into_owned();
         q = UnitQuaternion::from_scaled_axis(dphi) * q;
         v -= x.fixed_rows::<3>(3);
-        gyro_bias += x.fixed_rows::<3>(6);
-        accel_bias += x.fixed_rows::<3>(9);
+        x_bias = x;
+        x_bias.fixed_rows_mut::<6>(0).fill(0.0);
         updates += 1;
-        f_sum = Vector3::zeros();
-        c_sum = Matrix3::zeros();
         in_interval = 0;
     }
     let innovation_ratio = nis_sum / (3.0 * nis_count.max(1) as f64);
@@ -460,13 +473,21 @@ pub fn fine_alignment(
     };
     let p_phi = p.fixed_view::<3, 3>(0, 0).into_owned() * covariance_inflation;
     let c_nb = q.to_rotation_matrix().into_inner();
-    let sd = |i: usize| p[(i, i)].sqrt();
+    // The drift and bias states are resolved in NED (constant for a vehicle at rest, so that the
+    // model's unobservable directions do not turn with the attitude corrections); in body axes:
+    let c_bn = c_nb.transpose();
+    let gyro_bias = c_bn * x_bias.fixed_rows::<3>(6);
+    let accel_bias = c_bn * x_bias.fixed_rows::<3>(9);
+    let body_sigma = |i: usize| {
+        let p_n = p.fixed_view::<3, 3>(i, i).into_owned();
+        (c_bn * p_n * c_nb).diagonal().map(f64::sqrt)
+    };
     Ok(FineAlignment {
         attitude: AlignedAttitude::new(&c_nb, &p_phi),
         gyro_bias,
-        gyro_bias_sigma: Vector3::new(sd(6), sd(7), sd(8)),
+        gyro_bias_sigma: body_sigma(6),
         accel_bias,
-        accel_bias_sigma: Vector3::new(sd(9), sd(10), sd(11)),
+        accel_bias_sigma: body_sigma(9),
         innovation_ratio,
         covariance_inflation,
         updates,

@@ -61,8 +61,7 @@ pub const INERTIAL_FRAME_EPOCHS: usize = 60;
 
 /// Largest residual of the fit, relative to `|W|` at the window's end, that the data may leave
 /// before they are refused: above it they do not follow gravity turning with the Earth.
-pub const INERTIAL_FRAME_MAX_RESIDUAL: f64 = 0.02;
-
+pub const INERTIAL_FRAME_MAX_RESIDUAL: f64 = 0.005;
 
 /// `∫_0^t C_n^{n0}(s) f^n ds` for a vehicle fixed on the Earth at latitude `lat` with gravity
 /// `g` (module docs), in `n0` \[m/s\].
@@ -105,7 +104,10 @@ pub fn inertial_frame_alignment(
     for (arg, value) in [("arw", arw), ("vrw", vrw)] {
         check_finite(arg, value)?;
         if value < 0.0 {
-            return Err(Error::invalid(arg, format!("must not be negative, got {value}")));
+            return Err(Error::invalid(
+                arg,
+                format!("must not be negative, got {value}"),
+            ));
         }
     }
     if lat.cos() < super::coarse::MIN_HORIZONTAL_EARTH_RATE {
@@ -153,7 +155,10 @@ pub fn inertial_frame_alignment(
     }
     let svd = b.svd(true, true);
     let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return Err(Error::invalid("delta_v", "the fit failed (degenerate data)"));
+        return Err(Error::invalid(
+            "delta_v",
+            "the fit failed (degenerate data)",
+        ));
     };
     let d = (u * v_t).determinant().signum();
     let c_n0_b0 = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * v_t;
