@@ -1,4 +1,9 @@
-"""Initial alignment of a static vehicle (seed: 初始对准): analytic coarse alignment.
+"""Initial alignment (seed: 初始对准): analytic coarse alignment of a static vehicle
+(:func:`coarse`), inertial-frame coarse alignment of a swaying or moored one (:func:`inertial`)
+and Kalman fine alignment with zero-velocity measurements (:func:`fine`); all return an
+:class:`Alignment` with one-sigma uncertainties. See ``docs/alignment.md``.
+
+Coarse alignment.
 
 The means of the specific force and the angular rate over a quiet window give ``C_b^n`` by
 levelling and gyrocompassing (``schuler::init::coarse_alignment``, the double-vector solution).
@@ -39,6 +44,7 @@ class Alignment:
     t0: float
     t1: float
     samples: int
+    method: str = "coarse"
 
     def q_nb(self) -> FloatArray:
         """``q_nb`` (scalar first) of the aligned attitude."""
@@ -56,7 +62,7 @@ class Alignment:
         out["heading_deg"] %= 360.0
         for name in ("roll", "pitch", "heading"):
             out[f"{name}_sigma_deg"] = math.degrees(d[f"{name}_sigma"])
-        out.update(t0=self.t0, t1=self.t1, samples=self.samples)
+        out.update(t0=self.t0, t1=self.t1, samples=self.samples, method=self.method)
         return out
 
 
@@ -115,6 +121,165 @@ def coarse(
     )
 
 
+#: Default angle random walk [rad/sqrt(s)] of :func:`inertial` and :func:`fine` (0.01 deg/sqrt(h)).
+DEFAULT_ARW = math.radians(0.01) / 60.0
+#: Default velocity random walk [m/s/sqrt(s)] (50 ug/sqrt(Hz)).
+DEFAULT_VRW = 50.0 * 9.80665e-6
+
+
+def _window_increments(
+    t: FloatArray,
+    gyro: FloatArray,
+    accel: FloatArray,
+    increments: bool,
+    window: tuple[float, float] | None,
+    minimum: int,
+) -> tuple[FloatArray, FloatArray, float, FloatArray]:
+    """The window's increments (contiguous ``(n, 3)``), their nominal interval (the median
+    spacing of the stamps) and the window's stamps."""
+    t = np.asarray(t, np.float64)
+    gyro = np.asarray(gyro, np.float64)
+    accel = np.asarray(accel, np.float64)
+    rows = np.ones(len(t), bool) if window is None else (t > window[0]) & (t <= window[1])
+    n = int(rows.sum())
+    if n < minimum:
+        raise ValueError(f"window {window}: {n} samples; this alignment needs at least {minimum}")
+    times = t[rows]
+    dt = float(np.median(np.diff(times)))
+    scale = 1.0 if increments else dt
+    dtheta = np.ascontiguousarray(gyro[rows] * scale)
+    dv = np.ascontiguousarray(accel[rows] * scale)
+    return dtheta, dv, dt, times
+
+
+def _record(d: dict[str, object], times: FloatArray, method: str) -> Alignment:
+    return Alignment(
+        float(d["roll"]),  # type: ignore[arg-type]
+        float(d["pitch"]),  # type: ignore[arg-type]
+        float(d["heading"]),  # type: ignore[arg-type]
+        float(d["roll_sigma"]),  # type: ignore[arg-type]
+        float(d["pitch_sigma"]),  # type: ignore[arg-type]
+        float(d["heading_sigma"]),  # type: ignore[arg-type]
+        float(times[0]),
+        float(times[-1]),
+        len(times),
+        method,
+    )
+
+
+def inertial(
+    t: FloatArray,
+    gyro: FloatArray,
+    accel: FloatArray,
+    lat: float,
+    h: float,
+    increments: bool = True,
+    window: tuple[float, float] | None = None,
+    arw: float = DEFAULT_ARW,
+    vrw: float = DEFAULT_VRW,
+) -> Alignment:
+    """Inertial-frame coarse alignment of a swaying or moored vehicle on ``window``
+    (``schuler::init::inertial_frame_alignment``): the attitude at the window's last sample.
+    ``arw`` [rad/sqrt(s)] and ``vrw`` [m/s/sqrt(s)] enter its one-sigma, with the scatter of the
+    fit. Raises :class:`schuler.errors.SchulerError` naming ``delta_v``/``delta_theta`` (and
+    the row) for data that are not those of a moored vehicle in SI increments."""
+    dtheta, dv, dt, times = _window_increments(t, gyro, accel, increments, window, 120)
+    d = _core.inertial_frame_alignment(dtheta, dv, dt, lat, h, arw, vrw)
+    return _record(d, times, "inertial")
+
+
+def fine(
+    t: FloatArray,
+    gyro: FloatArray,
+    accel: FloatArray,
+    lat: float,
+    h: float,
+    increments: bool = True,
+    window: tuple[float, float] | None = None,
+    start: Alignment | None = None,
+    arw: float = DEFAULT_ARW,
+    vrw: float = DEFAULT_VRW,
+    gyro_bias_sigma: float = math.radians(0.02) / 3600.0,
+    accel_bias_sigma: float = 200.0 * 9.80665e-6,
+    velocity_sigma: float = 0.01,
+    update_period: float = 0.1,
+    attitude_sigma: tuple[float, float, float] | None = None,
+) -> Alignment:
+    """Kalman fine alignment with zero-velocity updates on ``window``
+    (``schuler::init::fine_alignment``), from ``start`` (default: :func:`coarse` on the same
+    window): the attitude at the window's last sample with the filter's one-sigma (inflated when
+    the innovations show the window is not at rest). Noise densities and priors in SI
+    (``attitude_sigma`` N, E, D [rad], default 1, 1, 10 deg)."""
+    dtheta, dv, dt, times = _window_increments(t, gyro, accel, increments, window, 10)
+    if start is None:
+        start = coarse(t, gyro, accel, lat, h, increments=increments, window=window)
+    c_nb0 = rotation.attitude_matrix(start.heading, start.pitch, start.roll).T
+    config: dict[str, object] = {
+        "update_period": update_period,
+        "arw": arw,
+        "vrw": vrw,
+        "gyro_bias_sigma": gyro_bias_sigma,
+        "accel_bias_sigma": accel_bias_sigma,
+        "velocity_sigma": velocity_sigma,
+    }
+    if attitude_sigma is not None:
+        config["attitude_sigma"] = [float(x) for x in attitude_sigma]
+    d = _core.fine_alignment(
+        dtheta, dv, dt, lat, h, [float(x) for x in np.asarray(c_nb0).ravel()], config
+    )
+    return _record(d, times, "fine")
+
+
+def _read(imu: str | Path, format: str, axes: str | None) -> dict[str, object]:
+    return _core.read_imu_arrays(str(imu), {"format": format, "axes": axes})
+
+
+def inertial_from_file(
+    imu: str | Path,
+    lat: float,
+    h: float,
+    window: tuple[float, float] | None = None,
+    format: str = "auto",
+    axes: str | None = None,
+    **options: float,
+) -> Alignment:
+    """:func:`inertial` on an IMU file (any format ``schuler navigate`` reads)."""
+    data = _read(imu, format, axes)
+    return inertial(
+        data["t"],  # type: ignore[arg-type]
+        data["gyro"],  # type: ignore[arg-type]
+        data["accel"],  # type: ignore[arg-type]
+        lat,
+        h,
+        increments=data["kind"] != "rates",
+        window=window,
+        **options,
+    )
+
+
+def fine_from_file(
+    imu: str | Path,
+    lat: float,
+    h: float,
+    window: tuple[float, float] | None = None,
+    format: str = "auto",
+    axes: str | None = None,
+    **options: float,
+) -> Alignment:
+    """:func:`fine` on an IMU file (any format ``schuler navigate`` reads)."""
+    data = _read(imu, format, axes)
+    return fine(
+        data["t"],  # type: ignore[arg-type]
+        data["gyro"],  # type: ignore[arg-type]
+        data["accel"],  # type: ignore[arg-type]
+        lat,
+        h,
+        increments=data["kind"] != "rates",
+        window=window,
+        **options,  # type: ignore[arg-type]
+    )
+
+
 def coarse_from_file(
     imu: str | Path,
     lat: float,
@@ -136,4 +301,14 @@ def coarse_from_file(
     )
 
 
-__all__ = ["Alignment", "coarse", "coarse_from_file"]
+__all__ = [
+    "DEFAULT_ARW",
+    "DEFAULT_VRW",
+    "Alignment",
+    "coarse",
+    "coarse_from_file",
+    "fine",
+    "fine_from_file",
+    "inertial",
+    "inertial_from_file",
+]

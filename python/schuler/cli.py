@@ -327,14 +327,9 @@ def _align(args: argparse.Namespace) -> int:
     import json
     import math
 
-    from .align import coarse_from_file
+    from . import align
+    from .errors import SchulerError
 
-    if args.method != "coarse":
-        print(
-            f"schuler align: --method {args.method} is not implemented yet (coarse is)",
-            file=sys.stderr,
-        )
-        return 2
     window = None
     if args.window:
         try:
@@ -346,26 +341,57 @@ def _align(args: argparse.Namespace) -> int:
             )
             return 2
         window = (t0, t1)
-    result = coarse_from_file(
-        args.imu,
-        math.radians(args.lat),
-        args.h,
-        window=window,
-        format=args.format,
-        axes=args.axes,
-    ).as_dict()
+    lat = math.radians(args.lat)
+    read = {"window": window, "format": args.format, "axes": args.axes}
+    arw = math.radians(args.arw_dph) / 60.0
+    vrw = args.vrw_ug * 9.80665e-6
+    try:
+        if args.method == "coarse":
+            result = align.coarse_from_file(args.imu, lat, args.h, **read)  # type: ignore[arg-type]
+        elif args.method == "inertial":
+            result = align.inertial_from_file(
+                args.imu,
+                lat,
+                args.h,
+                **read,  # type: ignore[arg-type]
+                arw=arw,
+                vrw=vrw,
+            )
+        else:
+            result = align.fine_from_file(
+                args.imu,
+                lat,
+                args.h,
+                **read,  # type: ignore[arg-type]
+                arw=arw,
+                vrw=vrw,
+                gyro_bias_sigma=math.radians(args.gyro_bias_dph) / 3600.0,
+                accel_bias_sigma=args.accel_bias_ug * 9.80665e-6,
+                velocity_sigma=args.velocity_sigma,
+                update_period=args.update_period,
+            )
+    except (SchulerError, ValueError) as e:
+        print(f"schuler align: {e}", file=sys.stderr)
+        return 1
+    d = result.as_dict()
     if args.json:
-        print(json.dumps(result))
-    else:
-        print(
-            f"coarse alignment on {result['samples']} samples ({result['t0']:.2f}-"
-            f"{result['t1']:.2f} s):\n"
-            f"  roll    {result['roll_deg']:10.4f} deg  +- {result['roll_sigma_deg']:.4f}\n"
-            f"  pitch   {result['pitch_deg']:10.4f} deg  +- {result['pitch_sigma_deg']:.4f}\n"
-            f"  heading {result['heading_deg']:10.4f} deg  +- {result['heading_sigma_deg']:.4f}\n"
-            "(one sigma from the window's scatter; constant biases and drifts add "
-            "bias/g of tilt and drift_E/(Omega cos lat) of heading)"
-        )
+        print(json.dumps(d))
+        return 0
+    notes = {
+        "coarse": "one sigma from the window's scatter; constant biases and drifts add "
+        "bias/g of tilt and drift_E/(Omega cos lat) of heading",
+        "inertial": "attitude at the window's end; one sigma from the noise densities and "
+        "the fit's residuals; constant biases and drifts add as for coarse",
+        "fine": "attitude at the window's end; one sigma from the Kalman filter (inflated "
+        "when the innovations show motion); it includes the unobservable bias and drift share",
+    }
+    print(
+        f"{args.method} alignment on {d['samples']} samples ({d['t0']:.2f}-{d['t1']:.2f} s):\n"
+        f"  roll    {d['roll_deg']:10.4f} deg  +- {d['roll_sigma_deg']:.4f}\n"
+        f"  pitch   {d['pitch_deg']:10.4f} deg  +- {d['pitch_sigma_deg']:.4f}\n"
+        f"  heading {d['heading_deg']:10.4f} deg  +- {d['heading_sigma_deg']:.4f}\n"
+        f"({notes[args.method]})"
+    )
     return 0
 
 
@@ -590,10 +616,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     al2 = sub.add_parser(
         "align",
-        help="initial alignment of a static vehicle (levelling and gyrocompassing)",
-        description="Coarse alignment on a quiet window of an IMU file: roll and pitch from the "
-        "mean specific force, heading from the mean Earth rate (the double-vector solution), "
-        "with one-sigma uncertainties from the window's scatter.",
+        help="initial alignment: coarse (static), inertial-frame (moored), Kalman fine",
+        description="Initial alignment on a window of an IMU file. coarse: roll and pitch from "
+        "the mean specific force, heading from the mean Earth rate (the double-vector "
+        "solution), one sigma from the window's scatter. inertial: the specific force "
+        "integrated in inertially fixed frames fitted to gravity turning with the Earth "
+        "(a swaying or moored base). fine: a 12-state Kalman filter with zero-velocity "
+        "updates from the coarse result on the same window. See docs/alignment.md.",
         epilog="Example: schuler align lasergyro.imu.gz --lat 34.246 --lon 108.91 --h 380 "
         "--window 600:900 --json",
     )
@@ -606,6 +635,42 @@ def build_parser() -> argparse.ArgumentParser:
     al2.add_argument("--format", choices=["auto", "csv", "psins", "text"], default="auto")
     al2.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
     al2.add_argument("--json", action="store_true", help="one JSON object (degrees)")
+    al2.add_argument(
+        "--arw-dph",
+        type=float,
+        default=0.01,
+        help="inertial, fine: angle random walk [deg/sqrt(h)] (default 0.01)",
+    )
+    al2.add_argument(
+        "--vrw-ug",
+        type=float,
+        default=50.0,
+        help="inertial, fine: velocity random walk [ug/sqrt(Hz)] (default 50)",
+    )
+    al2.add_argument(
+        "--gyro-bias-dph",
+        type=float,
+        default=0.02,
+        help="fine: prior one-sigma of each gyro drift [deg/h] (default 0.02)",
+    )
+    al2.add_argument(
+        "--accel-bias-ug",
+        type=float,
+        default=200.0,
+        help="fine: prior one-sigma of each accelerometer bias [ug] (default 200)",
+    )
+    al2.add_argument(
+        "--velocity-sigma",
+        type=float,
+        default=0.01,
+        help="fine: one-sigma of the zero-velocity measurement [m/s] (default 0.01)",
+    )
+    al2.add_argument(
+        "--update-period",
+        type=float,
+        default=0.1,
+        help="fine: filter update interval [s] (default 0.1)",
+    )
     al2.set_defaults(func=_align)
     return parser
 

@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod alignment;
 mod attitude;
 mod convert;
 mod earth;
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     navigation::register(m)?;
     pipeline::register(m)?;
+    alignment::register(m)?;
     Ok(())
 }
