@@ -107,3 +107,148 @@ def test_bad_windows_are_refused():
     assert info.value.arg == "omega_b"
     with pytest.raises(ValueError, match="at least 10"):
         align.coarse(t, w, f, lat, 0.0, window=(0.0, 0.05))
+
+
+LASER_LAT = math.radians(34.246048)
+
+
+def _wrap_deg(x: float) -> float:
+    return (x + 180.0) % 360.0 - 180.0
+
+
+def test_inertial_and_fine_on_the_laser_gyro_file():
+    """PSINS lasergyro.imu (nominal NED heading 90.6 deg, approximate): on the quiet windows
+    the inertial-frame alignment is within 1 deg and the fine alignment within 0.5 deg of it
+    (validation.md §2.6: fine alignment "within a few tenths of a degree"), pitch and roll under
+    1 deg; on the disturbed first 300 s neither crashes nor gives a confident wrong answer
+    (error under three of its own sigmas or under 1 deg); the coarse sigma there is the larger."""
+    path = shared_data("psins", "lasergyro.imu.gz")
+    for window in [(600, 900), (1100, 1500)]:
+        i = align.inertial_from_file(path, LASER_LAT, 380.0, window=window)
+        f = align.fine_from_file(path, LASER_LAT, 380.0, window=window)
+        assert abs(_wrap_deg(math.degrees(i.heading) - 90.6)) < 1.0
+        assert abs(_wrap_deg(math.degrees(f.heading) - 90.6)) < 0.5
+        for a in (i, f):
+            assert abs(math.degrees(a.pitch)) < 1.0 and abs(math.degrees(a.roll)) < 1.0
+            assert 0.0 < a.heading_sigma < math.radians(1.0)
+            assert a.samples > 29_000 and a.t1 <= window[1]
+        assert i.method == "inertial" and f.method == "fine"
+    c = align.coarse_from_file(path, LASER_LAT, 380.0, window=(0, 300))
+    for method in (align.inertial_from_file, align.fine_from_file):
+        d = method(path, LASER_LAT, 380.0, window=(0, 300))
+        err = abs(_wrap_deg(math.degrees(d.heading) - 90.6))
+        assert err < max(1.0, 3.0 * math.degrees(d.heading_sigma))
+        assert c.heading_sigma > d.heading_sigma
+
+
+def test_no_confident_wrong_heading_on_any_minute_of_the_laser_gyro_file():
+    """Every 60 s window of the recording (it contains disturbances): the inertial-frame and
+    fine alignments never crash and never report a heading more than three sigmas from the
+    nominal 90.6 deg (the nominal value's own uncertainty, a few tenths, is inside that)."""
+    from schuler import _core
+
+    path = shared_data("psins", "lasergyro.imu.gz")
+    data = _core.read_imu_arrays(str(path), {"format": "auto", "axes": None})
+    t, gyro, accel = data["t"], data["gyro"], data["accel"]
+    for method in (align.inertial, align.fine):
+        for t0 in np.arange(0.0, t[-1] - 60.0, 120.0):
+            a = method(t, gyro, accel, LASER_LAT, 380.0, window=(t0, t0 + 60.0))
+            err = abs(_wrap_deg(math.degrees(a.heading) - 90.6))
+            assert err < 3.0 * math.degrees(a.heading_sigma) + 0.3, (method, t0, err)
+
+
+def test_cli_inertial_and_fine_print_the_contract_keys():
+    path = shared_data("psins", "lasergyro.imu.gz")
+    for method in ("inertial", "fine"):
+        out = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "schuler.cli",
+                "align",
+                str(path),
+                "--lat",
+                "34.246048",
+                "--lon",
+                "108.909664",
+                "--h",
+                "380",
+                "--window",
+                "1100:1500",
+                "--method",
+                method,
+                "--json",
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        d = json.loads(out.stdout)
+        keys = ("roll", "pitch", "heading")
+        assert set(d) >= {f"{k}_deg" for k in keys} | {f"{k}_sigma_deg" for k in keys}
+        assert d["method"] == method
+        assert abs(d["heading_deg"] - 90.6) < 1.0
+
+
+def test_fine_alignment_through_python_reaches_the_published_limits(rng):
+    """Synthetic static data (level, heading north, so roll, pitch, heading = -phi_N, -phi_E,
+    -phi_D) with constant biases and drifts and small noise; the fine alignment, started 0.5 deg
+    off in heading, ends at Titterton & Weston's limits (eq 10.9-10.11, contract signs) within
+    2 %; the inertial-frame alignment on the same data agrees with coarse to 2 % of the limits
+    plus the drift angle over the window."""
+    import dataclasses
+
+    lat, h, dt, n = math.radians(40.0), 100.0, 0.01, 30_000
+    g = float(earth.normal_gravity(lat, h))
+    bias = np.array([4e-4, -6e-4, 2e-4])
+    drift = np.radians(np.array([0.01, 0.015, 0.005]) / 3600)
+    f = np.array([0.0, 0.0, -g]) + bias
+    w = np.array([OMEGA * math.cos(lat), 0.0, -OMEGA * math.sin(lat)]) + drift
+    t = dt * np.arange(1, n + 1)
+    arw, vrw = math.radians(1e-5) / 60, 0.01 * 9.80665e-6
+    gyro = np.tile(w * dt, (n, 1)) + arw * math.sqrt(dt) * rng.normal(size=(n, 3))
+    accel = np.tile(f * dt, (n, 1)) + vrw * math.sqrt(dt) * rng.normal(size=(n, 3))
+    phi_n, phi_e = bias[1] / g, -bias[0] / g
+    phi_d = drift[1] / (OMEGA * math.cos(lat)) - bias[1] * math.tan(lat) / g
+    c = align.coarse(t, gyro, accel, lat, h)
+    start = dataclasses.replace(c, heading=c.heading + math.radians(0.5))
+    a = align.fine(
+        t,
+        gyro,
+        accel,
+        lat,
+        h,
+        start=start,
+        arw=arw,
+        vrw=vrw,
+        gyro_bias_sigma=math.radians(0.05) / 3600,
+        accel_bias_sigma=100 * 9.80665e-6,
+        velocity_sigma=1e-4,
+    )
+    assert a.roll == pytest.approx(-phi_n, rel=0.02)
+    assert a.pitch == pytest.approx(-phi_e, rel=0.02)
+    assert math.radians(_wrap_deg(math.degrees(a.heading))) == pytest.approx(-phi_d, rel=0.02)
+    i = align.inertial(t, gyro, accel, lat, h, arw=arw, vrw=vrw)
+    slack = np.linalg.norm(drift) * t[-1]
+    assert abs(i.roll - c.roll) < 0.02 * abs(phi_n) + slack
+    assert abs(i.pitch - c.pitch) < 0.02 * abs(phi_e) + slack
+    dh = math.radians(_wrap_deg(math.degrees(i.heading - c.heading)))
+    assert abs(dh) < 0.02 * abs(phi_d) + slack
+
+
+def test_fine_and_inertial_refuse_bad_input_naming_the_row():
+    lat, dt, n = 0.6, 0.01, 2000
+    t = dt * np.arange(1, n + 1)
+    f = np.tile([0.0, 0.0, -9.8 * dt], (n, 1))
+    w = np.tile([OMEGA * math.cos(lat) * dt, 0.0, -OMEGA * math.sin(lat) * dt], (n, 1))
+    bad = f.copy()
+    bad[17, 0] = np.nan
+    start = align.coarse(t, w, f, lat, 0.0)
+    for method in (align.fine, align.inertial):
+        kwargs = {"start": start} if method is align.fine else {}
+        with pytest.raises(errors.SchulerError) as info:
+            method(t, w, bad, lat, 0.0, **kwargs)
+        assert (info.value.arg, info.value.index) == ("delta_v", 17)
+        with pytest.raises(errors.SchulerError) as info:
+            method(t, w / dt, f, lat, 0.0, **kwargs)  # rates given as increments
+        assert info.value.arg == "delta_theta"
