@@ -27,7 +27,10 @@ fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T> + Send) -> PyResul
 fn attitude_dict<'py>(py: Python<'py>, a: &AlignedAttitude) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("c_nb", matrix_row_major(&a.c_nb).to_vec())?;
-    d.set_item("phi_covariance", matrix_row_major(&a.phi_covariance).to_vec())?;
+    d.set_item(
+        "phi_covariance",
+        matrix_row_major(&a.phi_covariance).to_vec(),
+    )?;
     d.set_item("roll", a.roll)?;
     d.set_item("pitch", a.pitch)?;
     d.set_item("heading", a.heading)?;
@@ -114,7 +117,10 @@ pub fn fine_alignment<'py>(
     d.set_item("gyro_bias", vector_array(&a.gyro_bias).to_vec())?;
     d.set_item("gyro_bias_sigma", vector_array(&a.gyro_bias_sigma).to_vec())?;
     d.set_item("accel_bias", vector_array(&a.accel_bias).to_vec())?;
-    d.set_item("accel_bias_sigma", vector_array(&a.accel_bias_sigma).to_vec())?;
+    d.set_item(
+        "accel_bias_sigma",
+        vector_array(&a.accel_bias_sigma).to_vec(),
+    )?;
     d.set_item("innovation_ratio", a.innovation_ratio)?;
     d.set_item("covariance_inflation", a.covariance_inflation)?;
     d.set_item("updates", a.updates)?;

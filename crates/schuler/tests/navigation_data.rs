@@ -81,6 +81,7 @@ use std::f64::consts::PI;
 use nalgebra::{Quaternion, Vector3};
 use schuler::attitude::Coning;
 use schuler::earth::{normal_gravity, omega_ie_n, WGS84};
+use schuler::init::coarse_alignment;
 use schuler::navigation::{Algorithm, Compensation, NavConfig, NavState, Navigator, Vertical};
 use schuler::rotation::{
     attitude_matrix, quat_conjugate, quat_from_dcm, quat_from_rotvec, quat_multiply, rotate_vector,
@@ -311,22 +312,17 @@ fn rows(a: f64, b: f64) -> std::ops::Range<usize> {
     (a / DT).round() as usize..(b / DT).round() as usize
 }
 
-/// `(heading, pitch, roll)` \[rad\] and the levelled mean rate \[rad/s\].
-type Levelled = (f64, f64, f64, Vector3<f64>);
+/// `(heading, pitch, roll)` \[rad\].
+type Levelled = (f64, f64, f64);
 
 /// Analytic levelling and gyrocompassing (Titterton & Weston 2004 ch. 10; Groves 2013 §5.6;
 /// `validation.md` §2.6) from the mean specific force `f` and angular rate `omega` in body FRD
-/// over a window at rest: `C_b^n f = [0, 0, -g]` gives pitch `atan2(f_x, hypot(f_y, f_z))` and
-/// roll `atan2(-f_y, -f_z)`; in the levelled frame `omega_l = R_y(pitch) R_x(roll) omega` the
-/// Earth rate is `Ω [cos lat cos ψ, -cos lat sin ψ, -sin lat]`, so heading
-/// `ψ = atan2(-omega_l.y, omega_l.x)`. Returns `(heading, pitch, roll)` \[rad\] and `omega_l`.
-fn level_and_gyrocompass(f: &Vector3<f64>, omega: &Vector3<f64>) -> Levelled {
-    let pitch = f.x.atan2(f.y.hypot(f.z));
-    let roll = (-f.y).atan2(-f.z);
-    // attitude_matrix gives C_n^b; with heading 0 its transpose is C_b^l.
-    let omega_l = attitude_matrix(0.0, pitch, roll).transpose() * omega;
-    let heading = (-omega_l.y).atan2(omega_l.x).rem_euclid(2.0 * PI);
-    (heading, pitch, roll, omega_l)
+/// over a window at rest at `lat`, `h`: [`schuler::init::coarse_alignment`] (the double-vector
+/// solution: the level from `f` alone, the heading from the part of `omega` perpendicular to
+/// it). Returns `(heading, pitch, roll)` \[rad\], heading in `[0, 2π)`.
+fn level_and_gyrocompass(f: &Vector3<f64>, omega: &Vector3<f64>, lat: f64, h: f64) -> Levelled {
+    let a = coarse_alignment(f, omega, lat, h).expect("a quiet window at rest");
+    (a.heading.rem_euclid(2.0 * PI), a.pitch, a.roll)
 }
 
 /// Means of `f_b` \[m/s^2\] and `omega_ib_b` \[rad/s\] over the samples of `[a, b)` s.
@@ -641,7 +637,7 @@ fn psins_lasergyro_static_run_follows_the_schuler_error_model() {
         .map(|m| {
             let a = WINDOW.0 + 60.0 * f64::from(m);
             let (f, omega) = means(&imu.gyro, &imu.accel, a, a + 60.0);
-            level_and_gyrocompass(&f, &omega)
+            level_and_gyrocompass(&f, &omega, lat, h)
         })
         .collect();
     let spread = |pick: fn(&Levelled) -> f64| {
@@ -652,7 +648,7 @@ fn psins_lasergyro_static_run_follows_the_schuler_error_model() {
     assert!(spread(|m| m.1) < 5e-3 && spread(|m| m.2) < 5e-3 && spread(|m| m.0) < 2.0);
 
     let (f, omega) = means(&imu.gyro, &imu.accel, WINDOW.0, WINDOW.1);
-    let (heading, pitch, roll, _) = level_and_gyrocompass(&f, &omega);
+    let (heading, pitch, roll) = level_and_gyrocompass(&f, &omega, lat, h);
     println!(
         "lasergyro alignment on {WINDOW:?} s: heading {:.3} deg (ENU yaw {:.3} deg), pitch {:.3} \
          deg, roll {:.3} deg; |f| {:.6} m/s^2 (normal gravity {g:.6})",
