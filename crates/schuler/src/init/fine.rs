@@ -12,28 +12,44 @@
 //! *捷联惯导算法与组合导航原理*, ch. 6). At rest the navigated velocity is the velocity error,
 //! and it is the measurement of a linear error-state Kalman filter with twelve states
 //! `x = [φ, δv, ε, ∇]`: the misalignment `φ` (the contract's `C_b^n = (I - [φ×]) C_b^n,true`),
-//! the velocity error (NED), the gyro drift `ε` and the accelerometer bias `∇` (both constant,
-//! body axes). With `v ≈ 0`, `ω_in^n = ω_ie^n` and the error equations (Titterton & Weston
-//! §12.3, eq 12.7-12.8, in the contract's signs) are
+//! the velocity error, the gyro drift `ε` and the accelerometer bias `∇`, all resolved in NED
+//! (the drift and bias are constant in body axes, and so in NED for a vehicle at rest). With
+//! `v ≈ 0`, `ω_in^n = ω_ie^n` and the error equations (Titterton & Weston §12.3, in the
+//! contract's signs; Yan 2019 §7.3) are
 //!
-//! `φ' = -ω_ie^n × φ - C_b^n ε + C_b^n w_g`,
-//! `δv' = f^n × φ - 2 ω_ie^n × δv + C_b^n ∇ + C_b^n w_a`, `ε' = 0`, `∇' = 0`,
+//! `φ' = -ω_ie^n × φ - ε + w_g`, `δv' = f^n × φ - 2 ω_ie^n × δv + ∇ + w_a`, `ε' = 0`,
+//! `∇' = 0`
 //!
-//! with white gyro and accelerometer noise of densities ARW and VRW (`w_g`, `w_a`). Over an
-//! update interval `T` (several samples) `Φ = I + F T + (F T)²/2` with `F` at the interval's
-//! mean `C_b^n` and `f^n`, and `Q_d = (Φ Q Φ^T + Q) T / 2`, `Q = diag(ARW² I, VRW² I, 0, 0)`
-//! (isotropic, so the rotation by `C_b^n` drops out). The measurement is `z = v = δv + r`,
-//! `H = [0 I 0 0]`, `R = σ_v² I`; the covariance is updated in Joseph form. The loop is
-//! closed after every update: `C_b^n ← exp([φ̂ ×]) C_b^n`, `v ← v - δv̂`, and the drift and
-//! bias estimates are added to the compensation of the following increments, after which the
-//! state is zero again.
+//! (the `F_φε = -C_b^n`, `F_v∇ = C_b^n` of body-axis biases become `-I` and `I`), with white
+//! gyro and accelerometer noise of densities ARW and VRW (`w_g`, `w_a`, isotropic). `F` is
+//! linearised about the known truth of a vehicle at rest, `f^n = -g^n = [0, 0, -g]`, not about
+//! the computed specific force. Both choices keep the model's unobservable directions fixed:
+//! with body-axis biases and the computed `f^n`, every attitude correction turned them, and the
+//! filter drew information from the turning that the data do not hold (on simulated data it
+//! moved the heading and tilts by up to five times their limits, with a covariance that did not
+//! cover it). Over an update interval `T` (several samples)
+//! `Φ = I + F T + (F T)²/2` and `Q_d = (Φ Q Φ^T + Q) T / 2`, `Q = diag(ARW² I, VRW² I, 0, 0)`.
+//! The measurement is `z = v = δv + r`, `H = [0 I 0 0]`, `R = σ_v² I`, with the covariance in
+//! Joseph form. After every update the attitude and velocity estimates are fed back,
+//! `C_b^n ← exp([φ̂ ×]) C_b^n`, `v ← v - δv̂`, and those states reset to zero; the drift and bias
+//! estimates stay in the state (the increments are not compensated during the run) and predict
+//! the next interval's `φ` and `δv`. Per step there is no heap allocation (fixed-size nalgebra
+//! matrices).
 //!
-//! **Limits.** Of the twelve states, the east gyro drift and the horizontal accelerometer biases
-//! cannot be told from a heading error and tilts: the filter converges to the errors
-//! [`super::coarse_alignment_limits`] states (Titterton & Weston §10.2; Britting 1971), not to
-//! zero, and its `φ` covariance to the part of the prior those combinations inherit. The heading
-//! settles last, through the Earth rate: a heading error `φ_D` makes the level error grow as
-//! `Ω cos L φ_D t` and the velocity as `g Ω cos L φ_D t²/2`.
+//! **Limits.** At rest the model has three unobservable directions, `φ = a`, `ε = -ω_ie^n × a`,
+//! `∇ = -f^n × a` for any `a` (Bar-Itzhack & Berman 1988, J. Guidance 11(3)): along them the
+//! estimate keeps its prior, and the `φ` covariance converges to the part of the prior they
+//! inherit, not to zero. When the drift prior is large against `Ω σ_∇ / g` and the heading
+//! prior large against `σ_ε / (Ω cos L)` (the defaults: 0.02 deg/h against 0.003 deg/h, 10 deg
+//! against 0.09 deg at 34 deg latitude), the tilts take the accelerometer biases and the heading
+//! the east drift, and the filter converges to the errors [`super::coarse_alignment_limits`]
+//! states (Titterton & Weston §10.2; Britting 1971), to the square of those ratios (a few per
+//! cent with the defaults, under 1 % with a 0.05 deg/h drift prior and 100 µg bias prior); with
+//! tighter drift priors it splits them otherwise, as it should. The heading settles last, through the Earth rate: a heading error `φ_D` makes the
+//! level error grow as `Ω cos L φ_D t` and the velocity as `g Ω cos L φ_D t²/2` (a few minutes
+//! at nav-grade noise; `tests/alignment.rs` measures it). The start must be within a few degrees
+//! (the model is linear): start from [`super::coarse_alignment`] or
+//! [`super::inertial_frame_alignment`].
 //!
 //! **Consistency.** The reported `φ` covariance is the filter's, inflated by the mean normalised
 //! innovation squared over the second half of the run when that exceeds its 99 % chi-square

@@ -39,16 +39,22 @@
 //! `b0` frame at `-ε`, adding `ε × f^n t²/2` to `V`, which the fit reads as a heading error
 //! `ε_E/(Ω cos L)`. To first order the errors are therefore those of
 //! [`super::coarse_alignment_limits`] (Titterton & Weston 2004 eq 10.9-10.11), the
-//! `∇_E tan L / g` heading term included, up to terms of order `Ω T`; the noise adds
-//! `σ_tilt ≈ VRW / (g √T)` and a heading noise of order `√12 ARW / (Ω cos L √T)`
-//! ... scaled by the fit.
+//! `∇_E tan L / g` heading term included, up to terms of order `Ω T` (at most the drift angle
+//! `|ε| T` that `C_b^{b0}` gathers over the window).
 //!
-//! **Uncertainty.** The one-sigma comes from the fit: the linearised least-squares covariance
-//! `P = s² (Σ w_k [Ŵ_k ×]^T [Ŵ_k ×])^{-1}`, `Ŵ_k = Ĉ V_k`, with `s²` the weighted residual
-//! variance `Σ w_k |W_k - Ĉ V_k|² / (3K - 3)` and multiplied by `K/4` to allow for the serial
-//! correlation of the residuals (integrated noise and sway: about four independent pieces of
-//! information per axis in a window). It grows with anything in the window that does not
-//! follow gravity: sway and heave, disturbances, wrong units.
+//! **Uncertainty.** The one-sigma is the sum of two covariances in `n0` (turned to `n(t1)`):
+//!
+//! * the noise model: the heading is the fit of the north part of `V` (the integrated angle
+//!   random walk times `g`) against its regressor `g Ω cos L t²/2`, so
+//!   `σ_ψ² ≈ 4 ARW² / (3 Ω² cos² L T)`; the tilts carry the angle random walk since the fit's
+//!   mean and the velocity random walk, `σ_tilt² ≈ ARW² T / 2 + VRW² / (g² T)` (the heading
+//!   adds the tilt's `tan² L` share and the same walk). Over 20 runs of a simulated moored ship
+//!   the RMS of error/sigma is 0.8 (N), 0.5 (E), 0.8 (heading);
+//! * the fit: the linearised weighted least-squares covariance
+//!   `(Σ w_k [Ŵ_k ×]^T S^{-1} [Ŵ_k ×])^{-1}`, `Ŵ_k = Ĉ V_k`, with `S` the per-axis weighted
+//!   residual variances, multiplied by `K/4` for the serial correlation of the residuals. It
+//!   grows with anything in the window that does not follow gravity: sway and heave,
+//!   disturbances.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
