@@ -215,3 +215,40 @@ def read_imu_arrays(
     first_seconds: float | None = None,
 ) -> dict[str, object]: ...
 def compensate(samples: _A, calibration: dict[str, object] | None = None) -> _A: ...
+def covariance_profile(
+    initial: list[float],
+    segments: list[object],
+    overlays: list[object],
+    rate_hz: float,
+    errors: dict[str, object],
+    initial_sigma: list[float],
+    step_seconds: float = 1.0,
+    height_held: bool = True,
+) -> dict[str, object]: ...
+def montecarlo_profile(
+    initial: list[float],
+    segments: list[object],
+    overlays: list[object],
+    rate_hz: float,
+    errors: dict[str, object],
+    initial_sigma: list[float],
+    runs: int,
+    seed: int,
+    first_run: int = 0,
+    threads: int = 0,
+    epoch_seconds: float = 10.0,
+    height_held: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, object]: ...
+def inertial_frame_alignment(
+    dtheta: _A, dv: _A, dt: float, lat: float, h: float, arw: float, vrw: float
+) -> dict[str, object]: ...
+def fine_alignment(
+    dtheta: _A,
+    dv: _A,
+    dt: float,
+    lat: float,
+    h: float,
+    c_nb0: list[float],
+    config: dict[str, object],
+) -> dict[str, object]: ...

@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod analysis;
+mod alignment;
 mod attitude;
 mod compensation;
 mod convert;
@@ -30,5 +31,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     navigation::register(m)?;
     pipeline::register(m)?;
+    alignment::register(m)?;
     Ok(())
 }
