@@ -142,16 +142,18 @@ def test_inertial_and_fine_on_the_laser_gyro_file():
 
 
 def test_no_confident_wrong_heading_on_any_minute_of_the_laser_gyro_file():
-    """Every 60 s window of the recording (it contains disturbances): the inertial-frame and
-    fine alignments never crash and never report a heading more than three sigmas from the
-    nominal 90.6 deg (the nominal value's own uncertainty, a few tenths, is inside that)."""
+    """Every 60 s window of the recording (it contains disturbances): the coarse, inertial-frame
+    and fine alignments never crash and never report a heading more than three sigmas from the
+    nominal 90.6 deg (the nominal value's own uncertainty, a few tenths, is inside that). The
+    coarse sigma needs the batch means for that: with std/sqrt(n) alone, the rocking of the
+    first minutes gave 52 deg off with a sigma of 12 deg at 120-180 s."""
     from schuler import _core
 
     path = shared_data("psins", "lasergyro.imu.gz")
     data = _core.read_imu_arrays(str(path), {"format": "auto", "axes": None})
     t, gyro, accel = data["t"], data["gyro"], data["accel"]
-    for method in (align.inertial, align.fine):
-        for t0 in np.arange(0.0, t[-1] - 60.0, 120.0):
+    for method in (align.coarse, align.inertial, align.fine):
+        for t0 in np.arange(0.0, t[-1] - 60.0, 60.0 if method is align.coarse else 120.0):
             a = method(t, gyro, accel, LASER_LAT, 380.0, window=(t0, t0 + 60.0))
             err = abs(_wrap_deg(math.degrees(a.heading) - 90.6))
             assert err < 3.0 * math.degrees(a.heading_sigma) + 0.3, (method, t0, err)

@@ -164,3 +164,25 @@ def test_the_head_of_a_file_and_compensated_arrays(static):
     assert caught.value.arg == "samples" and caught.value.index == 2
     with pytest.raises(ValueError, match="first_seconds"):
         _core.read_imu_arrays(str(static / "imu.csv"), first_seconds=-1.0)
+
+
+def test_align_first_fine_on_the_laser_gyro_file_then_navigate(tmp_path):
+    """Fine alignment (Kalman filter with zero-velocity updates) on the first 5 minutes, the
+    disturbed ones: the heading within 0.5 deg of the nominal 90.6 deg, and the 26 minutes
+    navigated after it stay within the drift a 0.2 deg heading uncertainty allows (a few
+    hundred metres; the static run of crates/schuler/tests/navigation_data.rs drifts 365 m in
+    30 min from a quiet-window coarse alignment)."""
+    path = shared_data("psins", "lasergyro.imu.gz")
+    nav_csv = tmp_path / "nav.csv"
+    result = run(
+        "navigate", path, "--align-first", 300, "--align-method", "fine", "--vertical", "hold",
+        "-o", nav_csv, "--no-parameters",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "aligned (fine)" in result.stdout
+    nav = read_navigation_csv(nav_csv)
+    assert abs(math.degrees(nav.heading[0]) - 90.6) < 0.5
+    r = 6.37e6
+    lat0, lon0 = math.radians(34.246048), math.radians(108.909664)
+    drift = np.hypot(nav.lat - lat0, (nav.lon - lon0) * math.cos(lat0)) * r
+    assert drift.max() < 1000.0 and np.abs(nav.v_n).max() < 1.5

@@ -7,16 +7,17 @@ Coarse alignment.
 
 The means of the specific force and the angular rate over a quiet window give ``C_b^n`` by
 levelling and gyrocompassing (``schuler::init::coarse_alignment``, the double-vector solution).
-Its uncertainty comes from the window itself: the standard error of each mean, from the
-samples' scatter (``std / sqrt(n)``, which grows with any disturbance in the window), goes
-through the same first-order relations as a constant sensor error would
+Its uncertainty comes from the window itself: the standard error of each mean (the larger of
+the white-noise ``std / sqrt(n)`` and the batch-means estimate, which also covers disturbances
+correlated over seconds, :func:`_standard_error`) goes through the same first-order relations as a constant sensor error would
 (``coarse_alignment_limits``): ``sigma_roll, sigma_pitch = sigma_f / g`` and
 ``sigma_heading^2 = (sigma_omega_E / (Omega cos L))^2 + (sigma_f_E tan L / g)^2``. White noise
 averages down as the window grows; constant biases and drifts do not, and set the limits of
 ``coarse_alignment_limits`` whatever the window (they are not in this sigma). For quantised
 data (pulse counts with carried remainders) the scatter overstates the error of the mean, so the
 sigma is conservative there (on the PSINS laser-gyro file's quiet windows it reports 1.5-1.8 deg
-for headings within 0.3 deg of the nominal value).
+for headings within 0.3 deg of the nominal value; on every disturbed minute the error stays
+within 1.5 sigma).
 """
 
 from __future__ import annotations
@@ -66,6 +67,25 @@ class Alignment:
         return out
 
 
+BATCHES = 10
+"""Batches of the batch-means standard error (:func:`_standard_error`)."""
+
+
+def _standard_error(x: FloatArray) -> FloatArray:
+    """The standard error of the mean of each column of ``x`` (n, 3): the larger of the
+    white-noise value ``std/sqrt(n)`` and the batch-means value (the scatter of the means of
+    :data:`BATCHES` consecutive batches over ``sqrt(BATCHES)``), which also holds for
+    correlated disturbances such as a vehicle rocking for seconds at a time (Law & Kelton
+    2000, *Simulation Modeling and Analysis*, §9.5.3, the method of batch means)."""
+    n = len(x)
+    white = x.std(axis=0, ddof=1) / math.sqrt(n)
+    if n < 10 * BATCHES:
+        return white
+    m = n // BATCHES
+    means = x[: m * BATCHES].reshape(BATCHES, m, x.shape[1]).mean(axis=1)
+    return np.maximum(white, means.std(axis=0, ddof=1) / math.sqrt(BATCHES))
+
+
 def coarse(
     t: FloatArray,
     gyro: FloatArray,
@@ -95,8 +115,8 @@ def coarse(
     c_nb = call(_core.coarse_alignment, (), np.ascontiguousarray(means)).reshape(3, 3)
     heading, pitch, roll = rotation.euler_angles(c_nb.T)
     # Standard errors of the means, resolved in NED.
-    se_f = c_nb @ np.diag(f.std(axis=0, ddof=1) ** 2 / n) @ c_nb.T
-    se_w = c_nb @ np.diag(w.std(axis=0, ddof=1) ** 2 / n) @ c_nb.T
+    se_f = c_nb @ np.diag(_standard_error(f) ** 2) @ c_nb.T
+    se_w = c_nb @ np.diag(_standard_error(w) ** 2) @ c_nb.T
     g = float(earth.normal_gravity(lat, h))
     omega = 7.292115e-5
     s_fn, s_fe = math.sqrt(se_f[0, 0]), math.sqrt(se_f[1, 1])
