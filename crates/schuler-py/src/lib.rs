@@ -6,8 +6,8 @@
 
 use pyo3::prelude::*;
 
-mod analysis;
 mod alignment;
+mod analysis;
 mod attitude;
 mod compensation;
 mod convert;
