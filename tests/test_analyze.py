@@ -134,7 +134,7 @@ def test_closed_form_cases_and_their_plot(tmp_path):
     assert result.returncode == 0, result.stderr
     assert png.stat().st_size > 10_000 and "vertical_drift" in result.stdout
     no_profile = run("analyze", "covariance", "--grade", "tactical")
-    assert no_profile.returncode == 2 and "PROFILE" in no_profile.stderr
+    assert no_profile.returncode == 2 and "PROFILE.toml or --trajectory" in no_profile.stderr
 
 
 def test_computational_error_against_rate_and_algorithm(tmp_path):
@@ -160,3 +160,22 @@ def test_computational_error_against_rate_and_algorithm(tmp_path):
     assert png.stat().st_size > 10_000 and "none-1" in result.stdout
     bad = run("analyze", "computational", flight, "--algorithms", "fancy")
     assert bad.returncode == 2 and "fancy" in bad.stderr
+
+
+def test_a_sampled_truth_as_the_trajectory(level, tmp_path):
+    """``--trajectory TRUTH.csv``: the covariance along the smooth fit through the simulator's
+    own truth file (10 Hz rows) is the profile's within 1 %."""
+    from schuler.simulate import simulate, write_outputs
+
+    write_outputs(simulate(level, rate_hz=10.0, progress=False), tmp_path)
+    truth = tmp_path / "truth.csv"
+    a = analyze.covariance(level, "navigation")
+    b = analyze.covariance(truth, "navigation")
+    assert b.at(590.0)["t"] == pytest.approx(a.at(590.0)["t"], abs=0.2)
+    for key in ("sigma_north_m", "sigma_east_m", "sigma_v_n", "sigma_heading_deg"):
+        assert b.at(590.0)[key] == pytest.approx(a.at(590.0)[key], rel=0.01), key
+    result = run("analyze", "montecarlo", "--trajectory", truth, "--grade", "navigation",
+                 "--runs", 8, "--json", "-q")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    neither = run("analyze", "covariance", "--grade", "navigation")
+    assert neither.returncode == 2 and "--trajectory" in neither.stderr

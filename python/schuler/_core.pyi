@@ -215,20 +215,16 @@ def read_imu_arrays(
     first_seconds: float | None = None,
 ) -> dict[str, object]: ...
 def compensate(samples: _A, calibration: dict[str, object] | None = None) -> _A: ...
-def covariance_profile(
-    initial: list[float],
-    segments: list[object],
-    overlays: list[object],
+def covariance_run(
+    trajectory: dict[str, object],
     rate_hz: float,
     errors: dict[str, object],
     initial_sigma: list[float],
     step_seconds: float = 1.0,
     height_held: bool = True,
 ) -> dict[str, object]: ...
-def montecarlo_profile(
-    initial: list[float],
-    segments: list[object],
-    overlays: list[object],
+def montecarlo_run(
+    trajectory: dict[str, object],
     rate_hz: float,
     errors: dict[str, object],
     initial_sigma: list[float],

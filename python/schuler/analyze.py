@@ -1,4 +1,4 @@
-"""Error analysis along a simulator profile (seed: 捷联惯导的误差分析): the linear covariance
+"""Error analysis along a trajectory (seed: 捷联惯导的误差分析): the linear covariance
 with its budget by error source, and the Monte Carlo of the nonlinear simulator and navigator
 (on every core, or on a Dask cluster).
 
@@ -43,12 +43,33 @@ JSON_KEYS = (
 """The one-sigma keys of ``--json --at T`` (metres, m/s, degrees)."""
 
 
-def _records(profile: Profile) -> tuple[list[float], list[Any], list[Any]]:
+Trajectory = Profile | str | Path
+"""A simulator profile (a :class:`Profile` or its TOML file) or a navigation CSV of the truth
+(``t,lat,lon,h,v_n,v_e,v_d,roll,pitch,heading``; its increments come from the smooth fit of
+``schuler simulate --from-truth``)."""
+
+
+def _trajectory(source: Trajectory) -> dict[str, Any]:
+    """The core's trajectory dict of a profile or a truth CSV."""
+    from . import files, rotation
+
+    if not isinstance(source, Profile) and not str(source).endswith(".toml"):
+        nav = files.read_navigation_csv(source)
+        c_bn = np.swapaxes(rotation.attitude_matrix(nav.heading, nav.pitch, nav.roll), -1, -2)
+        return {
+            "t": np.ascontiguousarray(nav.t.reshape(-1, 1)),
+            "llh": np.ascontiguousarray(np.column_stack([nav.lat, nav.lon, nav.h])),
+            "v_n": np.ascontiguousarray(nav.v_n),
+            "q_nb": np.ascontiguousarray(rotation.quat_from_dcm(c_bn)),
+            "through_positions": True,
+        }
+    profile = source if isinstance(source, Profile) else load_profile(source)
     i = profile.initial
-    initial = [i.lat, i.lon, i.h, *i.v_ned, i.heading, i.pitch, i.roll]
-    segments = [(kind, list(values.items())) for kind, values in profile.segments]
-    overlays = [(kind, list(values.items())) for kind, values in profile.overlays]
-    return initial, segments, overlays
+    return {
+        "initial": [i.lat, i.lon, i.h, *i.v_ned, i.heading, i.pitch, i.roll],
+        "segments": [(kind, list(values.items())) for kind, values in profile.segments],
+        "overlays": [(kind, list(values.items())) for kind, values in profile.overlays],
+    }
 
 
 def load_errors(path: str | Path) -> dict[str, Any]:
@@ -147,23 +168,18 @@ def initial_sigma(position: float = 0.0, velocity: float = 0.0, attitude: float 
 
 
 def covariance(
-    profile: Profile | str | Path,
+    trajectory: Trajectory,
     errors: str | dict[str, Any],
     rate_hz: float = 10.0,
     initial: list[float] | None = None,
     step: float = 1.0,
     height_held: bool = True,
 ) -> Covariance:
-    """The linear covariance along ``profile`` with the instrument errors ``errors`` (grade
-    name, errors TOML or dict) and one-sigma initial errors ``initial`` (9 numbers, see
-    :func:`initial_sigma`), in steps of ``step`` seconds."""
-    if not isinstance(profile, Profile):
-        profile = load_profile(profile)
-    init, segments, overlays = _records(profile)
-    d = _core.covariance_profile(
-        init,
-        segments,
-        overlays,
+    """The linear covariance along ``trajectory`` (a profile or a truth CSV) with the
+    instrument errors ``errors`` (grade name, errors TOML or dict) and one-sigma initial errors
+    ``initial`` (9 numbers, see :func:`initial_sigma`), in steps of ``step`` seconds."""
+    d = _core.covariance_run(
+        _trajectory(trajectory),
         rate_hz,
         _errors(errors),
         initial if initial is not None else [0.0] * 9,
@@ -174,14 +190,14 @@ def covariance(
 
 
 def _chunk(args: tuple[Any, ...]) -> dict[str, Any]:
-    """One share of a Monte Carlo (a cluster task): ``_core.montecarlo_profile(*args)``."""
+    """One share of a Monte Carlo (a cluster task): ``_core.montecarlo_run(*args)``."""
     from schuler import _core as core
 
-    return dict(core.montecarlo_profile(*args))
+    return dict(core.montecarlo_run(*args))
 
 
 def montecarlo(
-    profile: Profile | str | Path,
+    trajectory: Trajectory,
     errors: str | dict[str, Any],
     runs: int,
     seed: int = 0,
@@ -194,21 +210,18 @@ def montecarlo(
     chunk: int | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> MonteCarloRuns:
-    """Monte Carlo of ``runs`` runs of ``seed`` along ``profile`` (arguments as
+    """Monte Carlo of ``runs`` runs of ``seed`` along ``trajectory`` (arguments as
     :func:`covariance`), the errors every ``epoch`` seconds, on ``threads`` local threads (0:
     all), or on the Dask cluster at ``scheduler`` (``tcp://HOST:PORT``) in tasks of ``chunk``
     runs (default: runs spread over the workers' threads). The same seed gives the same
     runs wherever they are made."""
-    if not isinstance(profile, Profile):
-        profile = load_profile(profile)
-    init, segments, overlays = _records(profile)
+    source = _trajectory(trajectory)
     model = _errors(errors)
     sigma0 = initial if initial is not None else [0.0] * 9
     if scheduler is None:
-        d = _core.montecarlo_profile(
-            init, segments, overlays, rate_hz, model, sigma0, runs, seed, 0, threads, epoch,
-            height_held, progress,
-        )  # fmt: skip
+        d = _core.montecarlo_run(
+            source, rate_hz, model, sigma0, runs, seed, 0, threads, epoch, height_held, progress
+        )
         return MonteCarloRuns(np.asarray(d["t"]), np.asarray(d["errors"]))
     from dask.distributed import Client, as_completed
 
@@ -220,9 +233,7 @@ def montecarlo(
             client.submit(
                 _chunk,
                 (
-                    init,
-                    segments,
-                    overlays,
+                    source,
                     rate_hz,
                     model,
                     sigma0,
@@ -491,7 +502,7 @@ class ComputationalRow:
 
 
 def computational(
-    profile: Profile | str | Path,
+    profile: Trajectory,
     rates: list[float],
     algorithms: list[str] | None = None,
     height_held: bool = False,
@@ -502,9 +513,10 @@ def computational(
     attitude per component). A profile with vibration or coning overlays shows the dynamic
     errors the coning and sculling corrections remove."""
     from . import navigation
-    from .simulate import simulate
+    from .simulate import simulate, simulate_from_truth
 
-    if not isinstance(profile, Profile):
+    truth = not isinstance(profile, Profile) and not str(profile).endswith(".toml")
+    if not truth and not isinstance(profile, Profile):
         profile = load_profile(profile)
     names = algorithms or list(ALGORITHMS)
     unknown = [a for a in names if a not in ALGORITHMS]
@@ -512,7 +524,11 @@ def computational(
         raise ValueError(f"algorithms: unknown {', '.join(unknown)} (know {', '.join(ALGORITHMS)})")
     rows = []
     for rate in rates:
-        sim = simulate(profile, rate_hz=rate, progress=False)
+        sim = (
+            simulate_from_truth(profile, rate_hz=rate)
+            if truth
+            else simulate(profile, rate_hz=rate, progress=False)
+        )
         heading, pitch, roll = sim.euler()
         for name in names:
             options = dict(ALGORITHMS[name])

@@ -785,6 +785,13 @@ def build_parser() -> argparse.ArgumentParser:
     an.add_argument(
         "profile", nargs="?", help="the TOML profile (as for schuler simulate; not closed-form)"
     )
+    an.add_argument(
+        "--trajectory",
+        metavar="TRUTH.csv",
+        default=None,
+        help="instead of a profile: a navigation CSV of the truth (its increments from the "
+        "smooth fit of schuler simulate --from-truth)",
+    )
     an.add_argument("--lat", type=float, default=30.0, help="closed-form: latitude [deg]")
     an.add_argument(
         "--rates", default="50,100,200", help="computational: IMU rates [Hz] (default 50,100,200)"
@@ -844,14 +851,18 @@ def _analyze(args: argparse.Namespace) -> int:
             if not args.quiet:
                 print(f"written: {args.plot}")
         return 0
-    if args.profile is None:
-        print(f"schuler analyze {args.kind}: give the PROFILE.toml", file=sys.stderr)
+    if (args.profile is None) == (args.trajectory is None):
+        print(
+            f"schuler analyze {args.kind}: give either the PROFILE.toml or --trajectory TRUTH.csv",
+            file=sys.stderr,
+        )
         return 2
+    source = args.profile if args.profile is not None else args.trajectory
     if args.kind == "computational":
         rates = [float(x) for x in args.rates.split(",")]
         algorithms = args.algorithms.split(",") if args.algorithms else None
         try:
-            rows = analyze.computational(args.profile, rates, algorithms)
+            rows = analyze.computational(source, rates, algorithms)
         except ValueError as error:
             if isinstance(error, SchulerError):
                 raise
@@ -879,11 +890,11 @@ def _analyze(args: argparse.Namespace) -> int:
             print(f"schuler analyze: {error}", file=sys.stderr)
             return 2
     if args.kind in ("covariance", "budget") or args.compare:
-        cov = analyze.covariance(args.profile, errors, args.rate, initial, args.step, held)
+        cov = analyze.covariance(source, errors, args.rate, initial, args.step, held)
     if args.kind == "montecarlo":
         with Progress("montecarlo", args.runs, enabled=None if not args.quiet else False) as bar:
             mc = analyze.montecarlo(
-                args.profile, errors, args.runs, args.seed, args.rate, initial, args.epoch,
+                source, errors, args.runs, args.seed, args.rate, initial, args.epoch,
                 args.threads, held, args.scheduler,
                 progress=lambda done, total: bar.update(done),
             )  # fmt: skip

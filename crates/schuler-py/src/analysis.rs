@@ -1,13 +1,14 @@
-//! Error analysis along a simulator profile: the linear covariance with its budget, and the
-//! Monte Carlo of the nonlinear simulator and navigator (`schuler::analysis`).
+//! Error analysis along a trajectory (a simulator profile or a sampled truth): the linear
+//! covariance with its budget, and the Monte Carlo of the nonlinear simulator and navigator
+//! (`schuler::analysis`).
 //!
 //! Both return the nine errors `[north, east, down (m), v_N, v_E, v_D (m/s), roll, pitch,
 //! heading (rad)]`: the covariance as variances per source, the Monte Carlo as every run's
 //! errors.
 
-use nalgebra::Vector3;
+use nalgebra::{Quaternion, Vector3};
 use numpy::ndarray::Array3;
-use numpy::{PyArray1, PyArray3};
+use numpy::{PyArray1, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use schuler::analysis::covariance::{euler_map, propagate, ErrorSpec, SOURCES};
@@ -15,9 +16,71 @@ use schuler::analysis::error_model::ErrorModel;
 use schuler::analysis::montecarlo::{monte_carlo, MonteCarlo};
 use schuler::navigation::{NavConfig, Vertical};
 use schuler::rotation::dcm_from_quat;
+use schuler::sim::from_truth::TruthFit;
+use schuler::sim::{ExactSample, TruthState};
 
+use crate::convert::rows;
 use crate::errors::to_py;
 use crate::sim::{model_from_dict, trajectory_from_records, Record};
+
+/// The exact samples and the initial truth of a trajectory: a dict with `initial`, `segments`,
+/// `overlays` (a profile, as `profile_simulation` takes it), or with `t` (n, 1), `llh`, `v_n`,
+/// `q_nb` and `through_positions` (a sampled truth, as `from_truth_simulation`).
+fn trajectory_samples(
+    py: Python<'_>,
+    trajectory: &Bound<'_, PyDict>,
+    rate_hz: f64,
+) -> PyResult<(TruthState, Vec<(ExactSample, TruthState)>)> {
+    if let Some(initial) = trajectory.get_item("initial")? {
+        let initial: [f64; 9] = initial.extract()?;
+        let get = |key: &str| -> PyResult<Vec<Record>> {
+            match trajectory.get_item(key)? {
+                Some(v) => v.extract(),
+                None => Ok(Vec::new()),
+            }
+        };
+        let t = trajectory_from_records(py, initial, &get("segments")?, &get("overlays")?)?;
+        let generator = t.imu(rate_hz).map_err(|e| to_py(py, &e))?;
+        return Ok((t.initial_truth(), py.detach(|| generator.collect())));
+    }
+    let array = |key: &str| -> PyResult<PyReadonlyArray2<'_, f64>> {
+        trajectory
+            .get_item(key)?
+            .ok_or_else(|| {
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "trajectory: needs `initial` (a profile) or `{key}` (a sampled truth)"
+                ))
+            })?
+            .extract()
+    };
+    let (t, llh, v, q) = (array("t")?, array("llh")?, array("v_n")?, array("q_nb")?);
+    let t: Vec<f64> = rows::<1>(py, "t", &t)?.iter().map(|r| r[0]).collect();
+    let llh = rows::<3>(py, "llh", &llh)?;
+    let (lat, lon, h): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+        llh.iter().map(|r| r[0]).collect(),
+        llh.iter().map(|r| r[1]).collect(),
+        llh.iter().map(|r| r[2]).collect(),
+    );
+    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", &v)?.iter().map(|r| Vector3::from(*r)).collect();
+    let q: Vec<Quaternion<f64>> = rows::<4>(py, "q_nb", &q)?
+        .iter()
+        .map(|r| Quaternion::new(r[0], r[1], r[2], r[3]))
+        .collect();
+    let through: bool = match trajectory.get_item("through_positions")? {
+        Some(v) => v.extract()?,
+        None => true,
+    };
+    let fit = if through {
+        TruthFit::new(&t, &lat, &lon, &h, &v, &q)
+    } else {
+        TruthFit::from_velocities(&t, &lat, &lon, &h, &v, &q)
+    }
+    .map_err(|e| to_py(py, &e))?;
+    let start = fit.state(fit.start()).map_err(|e| to_py(py, &e))?;
+    let generator = fit.increments(rate_hz).map_err(|e| to_py(py, &e))?;
+    let samples = py.detach(|| generator.collect());
+    Ok((start, samples))
+}
 
 fn spec(errors: &Bound<'_, PyDict>, initial_sigma: [f64; 9]) -> PyResult<ErrorSpec> {
     let [pn, pe, pd, vn, ve, vd, an, ae, ad] = initial_sigma;
@@ -41,30 +104,25 @@ fn samples_per(py: Python<'_>, arg: &'static str, seconds: f64, rate_hz: f64) ->
     Ok(n as usize)
 }
 
-/// The covariance along a profile (`initial`, `segments`, `overlays` as for
-/// `profile_simulation`) with the instrument errors `errors` (a sensor-model dict, every
-/// constant term's magnitude its one-sigma) and the one-sigma initial errors `initial_sigma`
-/// (north, east, down [m], NED velocity [m/s], phi N, E, D [rad]), in steps of `step_seconds`:
-/// `t` (n,), `variance` (n, 16, 9) per source, `sources` (names).
+/// The covariance along a trajectory (a dict, see `trajectory_samples`: a profile or a sampled
+/// truth) with the instrument errors `errors` (a sensor-model dict, every constant term's
+/// magnitude its one-sigma) and the one-sigma initial errors `initial_sigma` (north, east,
+/// down [m], NED velocity [m/s], phi N, E, D [rad]), in steps of `step_seconds`: `t` (n,),
+/// `variance` (n, 16, 9) per source, `sources` (names).
 #[pyfunction]
-#[pyo3(signature = (initial, segments, overlays, rate_hz, errors, initial_sigma, step_seconds=1.0, height_held=true))]
-#[allow(clippy::too_many_arguments)]
-pub fn covariance_profile<'py>(
+#[pyo3(signature = (trajectory, rate_hz, errors, initial_sigma, step_seconds=1.0, height_held=true))]
+pub fn covariance_run<'py>(
     py: Python<'py>,
-    initial: [f64; 9],
-    segments: Vec<Record>,
-    overlays: Vec<Record>,
+    trajectory: &Bound<'py, PyDict>,
     rate_hz: f64,
     errors: &Bound<'py, PyDict>,
     initial_sigma: [f64; 9],
     step_seconds: f64,
     height_held: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let trajectory = trajectory_from_records(py, initial, &segments, &overlays)?;
     let spec = spec(errors, initial_sigma)?;
     let per_step = samples_per(py, "step_seconds", step_seconds, rate_hz)?;
-    let samples = trajectory.imu(rate_hz).map_err(|e| to_py(py, &e))?;
-    let start = trajectory.initial_truth();
+    let (start, samples) = trajectory_samples(py, trajectory, rate_hz)?;
     let model = ErrorModel {
         height_held,
         ..ErrorModel::default()
@@ -94,18 +152,16 @@ pub fn covariance_profile<'py>(
     Ok(d)
 }
 
-/// Monte Carlo along a profile (arguments as `covariance_profile`): runs `first_run ..
+/// Monte Carlo along a trajectory (arguments as `covariance_run`): runs `first_run ..
 /// first_run + runs` of `seed` on `threads` threads (0: all), the errors every
 /// `epoch_seconds`; `progress(done, runs)` is called after each run. Returns `t` (n,) and
 /// `errors` (runs, n, 9).
 #[pyfunction]
-#[pyo3(signature = (initial, segments, overlays, rate_hz, errors, initial_sigma, runs, seed, first_run=0, threads=0, epoch_seconds=10.0, height_held=true, progress=None))]
+#[pyo3(signature = (trajectory, rate_hz, errors, initial_sigma, runs, seed, first_run=0, threads=0, epoch_seconds=10.0, height_held=true, progress=None))]
 #[allow(clippy::too_many_arguments)]
-pub fn montecarlo_profile<'py>(
+pub fn montecarlo_run<'py>(
     py: Python<'py>,
-    initial: [f64; 9],
-    segments: Vec<Record>,
-    overlays: Vec<Record>,
+    trajectory: &Bound<'py, PyDict>,
     rate_hz: f64,
     errors: &Bound<'py, PyDict>,
     initial_sigma: [f64; 9],
@@ -117,11 +173,9 @@ pub fn montecarlo_profile<'py>(
     height_held: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let trajectory = trajectory_from_records(py, initial, &segments, &overlays)?;
     let spec = spec(errors, initial_sigma)?;
     let per_epoch = samples_per(py, "epoch_seconds", epoch_seconds, rate_hz)?;
-    let start = trajectory.initial_truth();
-    let generator = trajectory.imu(rate_hz).map_err(|e| to_py(py, &e))?;
+    let (start, samples) = trajectory_samples(py, trajectory, rate_hz)?;
     let config = NavConfig {
         vertical: if height_held {
             Vertical::Hold { h: start.h }
@@ -145,12 +199,9 @@ pub fn montecarlo_profile<'py>(
             });
         }
     };
-    let (samples, result) = py.detach(|| {
-        let samples: Vec<_> = generator.collect();
-        let result = monte_carlo(&samples, &start, config, &spec, &mc, &report);
-        (samples, result)
-    });
-    let result = result.map_err(|e| to_py(py, &e))?;
+    let result = py
+        .detach(|| monte_carlo(&samples, &start, config, &spec, &mc, &report))
+        .map_err(|e| to_py(py, &e))?;
     // The truth attitude at each epoch turns phi into roll, pitch and heading errors.
     let maps: Vec<_> = samples
         .iter()
@@ -179,7 +230,7 @@ pub fn montecarlo_profile<'py>(
 
 /// Register the functions of this module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(covariance_profile, m)?)?;
-    m.add_function(wrap_pyfunction!(montecarlo_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(covariance_run, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo_run, m)?)?;
     Ok(())
 }
