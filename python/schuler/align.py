@@ -10,7 +10,8 @@ levelling and gyrocompassing (``schuler::init::coarse_alignment``, the double-ve
 Its uncertainty comes from the window itself: the standard error of each mean (the larger of
 the white-noise ``std / sqrt(n)`` and the batch-means estimate, which also covers disturbances
 correlated over seconds, :func:`_standard_error`) goes through the same first-order relations
-as a constant sensor error would (``coarse_alignment_limits``): ``sigma_roll, sigma_pitch = sigma_f / g`` and
+as a constant sensor error would (``coarse_alignment_limits``):
+``sigma_roll, sigma_pitch = sigma_f / g`` and
 ``sigma_heading^2 = (sigma_omega_E / (Omega cos L))^2 + (sigma_f_E tan L / g)^2``. White noise
 averages down as the window grows; constant biases and drifts do not, and set the limits of
 ``coarse_alignment_limits`` whatever the window (they are not in this sigma). For quantised
