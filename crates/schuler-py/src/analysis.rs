@@ -61,7 +61,10 @@ fn trajectory_samples(
         llh.iter().map(|r| r[1]).collect(),
         llh.iter().map(|r| r[2]).collect(),
     );
-    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", &v)?.iter().map(|r| Vector3::from(*r)).collect();
+    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", &v)?
+        .iter()
+        .map(|r| Vector3::from(*r))
+        .collect();
     let q: Vec<Quaternion<f64>> = rows::<4>(py, "q_nb", &q)?
         .iter()
         .map(|r| Quaternion::new(r[0], r[1], r[2], r[3]))

@@ -119,3 +119,63 @@ fn static_covariance_follows_the_single_channel_forms() {
         );
     }
 }
+
+/// The 24-hour mode: at rest a constant east gyro drift gives errors that are purely periodic
+/// (Schuler, Earth rate, Foucault; Britting 1971 ch. 7, Titterton & Weston §12.4): no secular
+/// growth, and after one sidereal day `2 pi/Omega` (23.93 h) the 24-hour part of the latitude,
+/// longitude and heading errors returns to zero, leaving the Schuler ripple.
+#[test]
+fn static_east_drift_returns_after_a_sidereal_day() {
+    let lat = 45f64.to_radians();
+    let day = 2.0 * PI / WGS84.omega_ie;
+    let initial = InitialState {
+        lat,
+        lon: 0.2,
+        h: H,
+        v_n: Vector3::zeros(),
+        heading: 0.0,
+        pitch: 0.0,
+        roll: 0.0,
+    };
+    let trajectory = Trajectory::new(
+        initial,
+        &[Segment::Hold {
+            duration: day + 600.0,
+        }],
+        &[],
+    )
+    .expect("profile");
+    let model = ErrorModel {
+        height_held: true,
+        ..ErrorModel::default()
+    };
+    let eps = 0.01f64.to_radians() / 3600.0;
+    let spec = spec_with(|m| m.gyro.bias = Vector3::new(0.0, eps, 0.0));
+    let start = trajectory.initial_truth();
+    let epochs =
+        propagate(model, spec, &start, trajectory.imu(1.0).expect("rate"), 10).expect("run");
+    let horizontal = |e: &schuler::analysis::covariance::Epoch| {
+        let p = e.total();
+        (p[(0, 0)] + p[(1, 1)]).sqrt()
+    };
+    let peak = epochs.iter().map(horizontal).fold(0.0f64, f64::max);
+    let at_day = epochs
+        .iter()
+        .min_by(|a, b| (a.t - day).abs().total_cmp(&(b.t - day).abs()))
+        .expect("epoch");
+    let heading_peak = epochs
+        .iter()
+        .map(|e| e.total()[(8, 8)].sqrt())
+        .fold(0.0f64, f64::max);
+    let heading_day = at_day.total()[(8, 8)].sqrt();
+    println!(
+        "after {:.3} h: horizontal sigma {:.1} m of a {peak:.0} m peak, heading {:.2e} of \
+         {heading_peak:.2e} rad",
+        at_day.t / 3600.0,
+        horizontal(at_day),
+        heading_day
+    );
+    assert!(peak > 1000.0);
+    assert!(horizontal(at_day) < 0.02 * peak);
+    assert!(heading_day < 0.01 * heading_peak);
+}
