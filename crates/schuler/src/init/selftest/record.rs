@@ -1,0 +1,600 @@
+//! The whole-record pass of the self-test: [`check_record`] runs the [`StreamChecker`] over
+//! every sample (with the record's median interval as reference, and the rows of a stuck or
+//! saturated run flagged from its first sample) and adds the checks that need the record as a
+//! whole. All findings come in one pass: nothing stops at the first.
+//!
+//! Whole-record checks, with `dt` the median interval and rates `ω = Δθ/dt`, `f = Δv/dt` for
+//! increments:
+//!
+//! * **units** ([`Check::Units`], error): the median `|accel|` is within a factor 4 of `g` and
+//!   above the geometric mean `g sqrt(dt)` for increments (rates given as increments), or near
+//!   `g dt` and below it for rates (the file reader's test, made here over the whole record).
+//!   Made when `dt <= 0.05 s` (at lower rates `g` and `g dt` are too close). When it fails the
+//!   unit-dependent checks below are skipped.
+//! * **static windows**: windows of 1 s (at least 10 samples) with no flagged sample whose
+//!   specific force scatters by less than [`STATIC_ACCEL_SCATTER`] (0.2 m/s^2, ten times the
+//!   per-sample noise of a consumer accelerometer at 100 Hz) on every axis and whose mean rate
+//!   and rate scatter are below [`STATIC_RATE_LIMIT`] (0.05 rad/s, 3 deg/s). The checks below
+//!   need [`MIN_STATIC_WINDOWS`] of them:
+//! * **static gravity** ([`Check::StaticGravity`]): the mean `|f|` of the static windows
+//!   should be `g` (normal gravity at the latitude if given, else 9.80665) within
+//!   [`STATIC_SPECIFIC_FORCE_TOLERANCE`] (0.05 g, the coarse alignment's test); within 5 % of
+//!   1 it is an error (accelerometers in g, not m/s^2), otherwise a warning (a scale factor,
+//!   or not static after all).
+//! * **axes** ([`Check::Axes`]): at rest `f` points up, which in FRD is `-z`. When the mean
+//!   `f` has `f_z/|f| > AXIS_UP_COSINE` (0.5: more than 120 deg from `-z`) the body z axis
+//!   points up: RFU, FLU or ENU-type data read as FRD (error; the hint names `--axes`); when
+//!   `|f_y|` or `|f_x|` carries more than [`AXIS_VERTICAL_COSINE`] (0.8) of it, the y or x
+//!   axis is vertical (warning for y: a vehicle on its side or a y-up convention; info for x,
+//!   a rocket on its pad).
+//! * **degrees** ([`Check::Degrees`]): gyros at rest read `|ω| = Ω` (7.292115e-5 rad/s); in
+//!   degrees per second they read `57.3 Ω`. A mean `|ω|` within [`DEGREE_MATCH`] (20 %) of
+//!   `57.3 Ω`, known to better than 10 % of it, is an error when the latitude is given and
+//!   the vertical and horizontal components match `57.3 Ω sin L` and `57.3 Ω cos L` as well,
+//!   a warning on the magnitude alone (a consumer gyro's bias can be that large). Rates above
+//!   [`MAX_PLAUSIBLE_RATE`] (35 rad/s, 2000 deg/s, the largest range of common MEMS gyros) are
+//!   a warning too.
+//! * **Earth rate** ([`Check::EarthRate`], info): whether the gyros, averaged over the static
+//!   windows to better than Ω/10, see the Earth rate (`|ω|` within 0.5-2 Ω), or a bias
+//!   that hides it, or are too noisy to tell.
+//! * **record** ([`Check::Record`], info): samples, interval, duration.
+
+use nalgebra::Vector3;
+
+use super::report::{Check, Finding, Report, Severity, MAX_EXAMPLES};
+use super::stream::{median_interval, Flags, StreamChecker, StreamConfig, CHANNELS};
+use crate::earth::{normal_gravity, WGS84};
+use crate::error::{check_latitude, Error, Result};
+use crate::init::STATIC_SPECIFIC_FORCE_TOLERANCE;
+
+/// Standard gravity \[m/s^2\] (what "looks like g" is compared with when no latitude is
+/// given; any real `g` is within 0.3 % of it).
+const G_STANDARD: f64 = 9.80665;
+
+/// The units check is made when the median interval is at most this \[s\].
+const UNITS_MAX_DT: f64 = 0.05;
+
+/// Largest per-axis standard deviation of the specific force in a static window \[m/s^2\].
+pub const STATIC_ACCEL_SCATTER: f64 = 0.2;
+
+/// Largest mean rate and per-axis rate scatter in a static window \[rad/s\].
+pub const STATIC_RATE_LIMIT: f64 = 0.05;
+
+/// Static windows needed for the static checks.
+pub const MIN_STATIC_WINDOWS: usize = 3;
+
+/// `f_z/|f|` above this at rest: the body z axis points up.
+pub const AXIS_UP_COSINE: f64 = 0.5;
+
+/// `|f_x|/|f|` or `|f_y|/|f|` above this at rest: that axis is vertical.
+pub const AXIS_VERTICAL_COSINE: f64 = 0.8;
+
+/// Relative tolerance of the degrees test.
+pub const DEGREE_MATCH: f64 = 0.2;
+
+/// Rates above this \[rad/s\] are beyond common gyros' range (2000 deg/s).
+pub const MAX_PLAUSIBLE_RATE: f64 = 35.0;
+
+/// What the samples of a record are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecordKind {
+    /// `gyro` is `Δθ` \[rad\], `accel` is `Δv` \[m/s\] over the interval ending at `t` (pulse
+    /// counts multiplied out are increments too).
+    Increments,
+    /// `gyro` is `ω` \[rad/s\], `accel` is `f` \[m/s^2\].
+    Rates,
+}
+
+/// Options of [`check_record`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RecordOptions {
+    /// Resolution (quantum) of each channel in the samples' units; `None`: the smallest
+    /// nonzero difference between consecutive values of the channel.
+    pub resolution: Option<[f64; 6]>,
+    /// Latitude \[rad\], if known: sharper gravity and degrees tests.
+    pub lat: Option<f64>,
+}
+
+/// Check a whole record (module docs) and report every finding.
+///
+/// Rows in the report are 0-based sample indices.
+///
+/// # Errors
+/// [`Error::Shape`] naming `"gyro"` or `"accel"` when their lengths differ from `t`'s,
+/// [`Error::Invalid`] naming `"t"` for an empty record, [`Error::OutOfRange`] naming `"lat"`.
+pub fn check_record(
+    t: &[f64],
+    gyro: &[[f64; 3]],
+    accel: &[[f64; 3]],
+    kind: RecordKind,
+    options: &RecordOptions,
+) -> Result<Report> {
+    let n = t.len();
+    for (arg, len) in [("gyro", gyro.len()), ("accel", accel.len())] {
+        if len != n {
+            return Err(Error::Shape {
+                arg,
+                expected: format!("({n}, 3), as many rows as t"),
+                found: format!("({len}, 3)"),
+            });
+        }
+    }
+    if n == 0 {
+        return Err(Error::invalid("t", "the record has no samples"));
+    }
+    if let Some(lat) = options.lat {
+        check_latitude("lat", lat)?;
+    }
+    let dt = median_interval(t);
+    let resolution = options
+        .resolution
+        .unwrap_or_else(|| estimate_resolution(gyro, accel));
+    let mut checker = StreamChecker::new(StreamConfig {
+        interval: dt,
+        resolution,
+    });
+    let mut flags = vec![Flags::NONE; n];
+    let mut channels = [0u8; 8];
+    let note = |channels: &mut [u8; 8], f: Flags, c: u8| {
+        for (bit, flag) in Flags::ALL.iter().enumerate() {
+            if f.contains(*flag) {
+                channels[bit] |= c;
+            }
+        }
+    };
+    for k in 0..n {
+        let v = checker.push(t[k], &gyro[k], &accel[k]);
+        flags[k] |= v.flags;
+        note(&mut channels, v.flags, v.channels);
+        let runs = Flags(v.flags.0 & (Flags::STUCK.0 | Flags::SATURATION.0));
+        for f in flags.iter_mut().take(k).skip(k - v.backfill as usize) {
+            *f |= runs;
+        }
+        if k > 0 {
+            flags[k - 1] |= v.previous;
+            note(&mut channels, v.previous, v.previous_channels);
+        }
+    }
+    let mut report = Report::default();
+    for (bit, flag) in Flags::ALL.iter().enumerate() {
+        let check = Check::ALL
+            .into_iter()
+            .find(|c| c.flag() == Some(*flag))
+            .expect("every flag has its check");
+        let rows: Vec<usize> = (0..n).filter(|&k| flags[k].contains(*flag)).collect();
+        if rows.is_empty() {
+            continue;
+        }
+        report
+            .findings
+            .push(sample_finding(check, &rows, channels[bit], t, dt));
+    }
+    whole_record(&mut report, t, gyro, accel, kind, options, dt, &flags);
+    report.findings.sort_by_key(|f| f.check);
+    Ok(report)
+}
+
+/// The smallest nonzero difference between consecutive finite values of each channel.
+fn estimate_resolution(gyro: &[[f64; 3]], accel: &[[f64; 3]]) -> [f64; 6] {
+    let mut r = [f64::INFINITY; 6];
+    for k in 1..gyro.len() {
+        for i in 0..6 {
+            let (a, b) = if i < 3 {
+                (gyro[k - 1][i], gyro[k][i])
+            } else {
+                (accel[k - 1][i - 3], accel[k][i - 3])
+            };
+            let d = (b - a).abs();
+            if d > 0.0 && d.is_finite() && d < r[i] {
+                r[i] = d;
+            }
+        }
+    }
+    r.map(|x| if x.is_finite() { x } else { 0.0 })
+}
+
+fn channel_names(mask: u8) -> String {
+    let mut names: Vec<&str> = (0..6)
+        .filter(|i| mask & (1 << i) != 0)
+        .map(|i| CHANNELS[i])
+        .collect();
+    if mask & (1 << 6) != 0 {
+        names.insert(0, "t");
+    }
+    names.join(", ")
+}
+
+fn finding(check: Check, severity: Severity, rows: &[usize], message: String, hint: &str) -> Finding {
+    Finding {
+        check,
+        severity,
+        first: rows.first().copied(),
+        count: rows.len(),
+        examples: rows.iter().take(MAX_EXAMPLES).copied().collect(),
+        message,
+        hint: hint.to_string(),
+    }
+}
+
+fn sample_finding(check: Check, rows: &[usize], mask: u8, t: &[f64], dt: Option<f64>) -> Finding {
+    let names = channel_names(mask);
+    let count = rows.len();
+    let dt_text = dt.map_or("unknown".to_string(), |d| format!("{d} s"));
+    let (message, hint) = match check {
+        Check::NonFinite => (
+            format!("{count} samples with NaN or infinite values ({names})"),
+            "the logger wrote no number there (a dropped packet, a division by zero upstream): \
+             fix or remove those lines; the navigator refuses them",
+        ),
+        Check::TimeBackwards => (
+            format!("time goes backwards at {count} samples"),
+            "the rows are out of order or the clock was reset: sort the file by time, or split \
+             it where the clock restarts",
+        ),
+        Check::TimeDuplicate => (
+            format!("{count} time tags repeat the one before"),
+            "a duplicated line (remove it) or a time tag copied from the sample before (fix it): \
+             each sample needs its own time",
+        ),
+        Check::TimeGap => {
+            let longest = rows
+                .iter()
+                .filter(|&&k| k > 0)
+                .map(|&k| t[k] - t[k - 1])
+                .fold(0.0, f64::max);
+            (
+                format!(
+                    "{count} gaps in time, the longest {longest:.6} s (reference interval \
+                     {dt_text})"
+                ),
+                "samples are missing: the navigator integrates each gap as one long interval; \
+                 check the recording (dropped packets, buffer overruns)",
+            )
+        }
+        Check::TimeJitter => (
+            format!(
+                "{count} intervals differ from the reference interval {dt_text} by more than 5 %"
+            ),
+            "time tags rounded too coarsely, or stamped on arrival rather than at measurement; \
+             for rate data each such interval scales its increment",
+        ),
+        Check::Saturation => (
+            format!("{count} samples at a channel's extreme value, repeated ({names})"),
+            "the sensor went beyond its range (a shock, a spin faster than the gyro's range): \
+             the navigation over these rows is wrong",
+        ),
+        Check::Stuck => (
+            format!(
+                "{count} samples where a channel repeats one value far longer than its own \
+                 scatter allows ({names})"
+            ),
+            "a dead sensor, a frozen driver, or a logger repeating its last value: check the \
+             instrument and the acquisition",
+        ),
+        Check::Spike => (
+            format!(
+                "{count} samples stand out from both neighbours by more than 8 times the \
+                 channel's sample-to-sample scatter ({names})"
+            ),
+            "a transmission error or an electrical glitch; it enters the navigation as a short \
+             kick (a real shock looks the same: check whether the vehicle was hit)",
+        ),
+        _ => unreachable!("not a per-sample check"),
+    };
+    finding(check, check.severity(), rows, message, hint)
+}
+
+/// Median of the finite `values` (reordered), NaN if none.
+fn median(values: &mut Vec<f64>) -> f64 {
+    values.retain(|v| v.is_finite());
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mid = values.len() / 2;
+    let (_, m, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+#[allow(clippy::too_many_arguments)]
+fn whole_record(
+    report: &mut Report,
+    t: &[f64],
+    gyro: &[[f64; 3]],
+    accel: &[[f64; 3]],
+    kind: RecordKind,
+    options: &RecordOptions,
+    dt: Option<f64>,
+    flags: &[Flags],
+) {
+    let n = t.len();
+    let all: Vec<usize> = (0..n).collect();
+    let kind_word = match kind {
+        RecordKind::Increments => "increments",
+        RecordKind::Rates => "rates",
+    };
+    let duration = match (t.first(), t.last()) {
+        (Some(a), Some(b)) if a.is_finite() && b.is_finite() => b - a,
+        _ => f64::NAN,
+    };
+    report.findings.push(finding(
+        Check::Record,
+        Severity::Info,
+        &[0],
+        match dt {
+            Some(d) => format!(
+                "{n} samples of {kind_word}, interval {d} s ({:.6} Hz), {duration:.3} s",
+                1.0 / d
+            ),
+            None => format!("{n} samples of {kind_word}, no positive interval"),
+        },
+        "what the record is",
+    ));
+    let Some(dt) = dt else {
+        return;
+    };
+    // Units: median |accel| against g and g dt.
+    let mut norms: Vec<f64> = accel
+        .iter()
+        .map(|a| Vector3::from(*a).norm())
+        .collect();
+    let a_median = median(&mut norms);
+    if dt <= UNITS_MAX_DT && a_median.is_finite() {
+        let g_dt = G_STANDARD * dt;
+        let midpoint = G_STANDARD * dt.sqrt();
+        let near = |value: f64, target: f64| value > target / 4.0 && value < 4.0 * target;
+        let wrong = match kind {
+            RecordKind::Increments => (a_median > midpoint && near(a_median, G_STANDARD)).then(|| {
+                (
+                    format!(
+                        "declared increments, but the median |dv| is {a_median:.6} m/s: close to \
+                         g = 9.8 m/s^2, not to g*dt = {g_dt:.6} m/s for the interval {dt} s"
+                    ),
+                    "these look like rates [rad/s, m/s^2], not increments: declare them as rates \
+                     (CSV header gyro_*, accel_*) or multiply by the interval",
+                )
+            }),
+            RecordKind::Rates => (a_median < midpoint && near(a_median, g_dt)).then(|| {
+                (
+                    format!(
+                        "declared rates, but the median |accel| is {a_median:.6} m/s^2: close to \
+                         g*dt = {g_dt:.6} m/s for the interval {dt} s, not to g = 9.8 m/s^2"
+                    ),
+                    "these look like increments [rad, m/s], not rates: declare them as increments \
+                     (CSV header dtheta_*, dv_*) or divide by the interval",
+                )
+            }),
+        };
+        if let Some((message, hint)) = wrong {
+            report
+                .findings
+                .push(finding(Check::Units, Severity::Error, &all, message, hint));
+            return;
+        }
+    }
+    let scale = match kind {
+        RecordKind::Increments => 1.0 / dt,
+        RecordKind::Rates => 1.0,
+    };
+    // Implausibly fast rates.
+    let fast: Vec<usize> = (0..n)
+        .filter(|&k| Vector3::from(gyro[k]).norm() * scale > MAX_PLAUSIBLE_RATE)
+        .collect();
+    if !fast.is_empty() {
+        report.findings.push(finding(
+            Check::Degrees,
+            Severity::Warning,
+            &fast,
+            format!(
+                "{} samples turn faster than {MAX_PLAUSIBLE_RATE} rad/s (2000 deg/s)",
+                fast.len()
+            ),
+            "beyond the range of common gyros: are the rates in degrees per second (or the \
+             increments in degrees)? The core takes radians",
+        ));
+    }
+    static_checks(report, gyro, accel, options, dt, scale, flags);
+}
+
+/// Mean and variance of each axis of `rows[start..end]` scaled by `scale`.
+fn window_stats(rows: &[[f64; 3]], scale: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let m = rows.len() as f64;
+    let mut mean = Vector3::zeros();
+    for r in rows {
+        mean += Vector3::from(*r) * scale;
+    }
+    mean /= m;
+    let mut var = Vector3::zeros();
+    for r in rows {
+        let d = Vector3::from(*r) * scale - mean;
+        var += d.component_mul(&d);
+    }
+    (mean, var / (m - 1.0).max(1.0))
+}
+
+fn static_checks(
+    report: &mut Report,
+    gyro: &[[f64; 3]],
+    accel: &[[f64; 3]],
+    options: &RecordOptions,
+    dt: f64,
+    scale: f64,
+    flags: &[Flags],
+) {
+    let n = gyro.len();
+    let w = ((1.0 / dt).round() as usize).max(10);
+    let omega = WGS84.omega_ie;
+    let mut windows = Vec::new();
+    let (mut f_sum, mut w_sum, mut w_var_sum) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    let mut static_rows = Vec::new();
+    let mut start = 0;
+    while start + w <= n {
+        let end = start + w;
+        let clean = flags[start..end].iter().all(|f| f.is_empty())
+            && gyro[start..end]
+                .iter()
+                .chain(&accel[start..end])
+                .all(|r| r.iter().all(|x| x.is_finite()));
+        if clean {
+            let (f_mean, f_var) = window_stats(&accel[start..end], scale);
+            let (w_mean, w_var) = window_stats(&gyro[start..end], scale);
+            if f_var.max().sqrt() < STATIC_ACCEL_SCATTER
+                && w_var.max().sqrt() < STATIC_RATE_LIMIT
+                && w_mean.norm() < STATIC_RATE_LIMIT
+            {
+                windows.push(start);
+                f_sum += f_mean;
+                w_sum += w_mean;
+                w_var_sum += w_var;
+                static_rows.extend(start..end);
+            }
+        }
+        start = end;
+    }
+    if windows.len() < MIN_STATIC_WINDOWS {
+        return;
+    }
+    let count = windows.len() as f64;
+    let f_mean = f_sum / count;
+    let w_mean = w_sum / count;
+    // Standard error of the mean rate (white scatter within the windows).
+    let w_sigma = (w_var_sum / count / static_rows.len() as f64).map(f64::sqrt).norm();
+    let rows = &static_rows;
+    let where_ = format!(
+        "{} static windows of {w} samples ({} samples)",
+        windows.len(),
+        rows.len()
+    );
+    // Gravity.
+    let g = options.lat.map_or(G_STANDARD, |lat| normal_gravity(lat, 0.0));
+    let f_norm = f_mean.norm();
+    if (f_norm - g).abs() > STATIC_SPECIFIC_FORCE_TOLERANCE {
+        let (severity, hint) = if (f_norm - 1.0).abs() < 0.05 {
+            (
+                Severity::Error,
+                "|f| at rest is 1: the accelerometers are in g, not m/s^2; multiply by 9.80665",
+            )
+        } else {
+            (
+                Severity::Warning,
+                "|f| at rest should be g: a scale-factor error, accelerometers in other units, or \
+                 the vehicle was not at rest after all",
+            )
+        };
+        report.findings.push(finding(
+            Check::StaticGravity,
+            severity,
+            rows,
+            format!("{where_}: mean |f| = {f_norm:.5} m/s^2 against g = {g:.5} m/s^2"),
+            hint,
+        ));
+    }
+    // Axes.
+    if f_norm > 0.0 {
+        let u = f_mean / f_norm;
+        let axes = if u.z > AXIS_UP_COSINE {
+            Some((
+                Severity::Error,
+                format!(
+                    "{where_}: the mean specific force points along +z body (f/|f| = [{:.3}, {:.3}, \
+                     {:.3}]); at rest it points up, which in FRD is -z",
+                    u.x, u.y, u.z
+                ),
+                "the body z axis points up: these are RFU, FLU or ENU-type data read as FRD; \
+                 name the file's axes (--axes RFU, --axes FLU, ...) so that they are mapped to \
+                 FRD (or the vehicle is upside down)",
+            ))
+        } else if u.y.abs() > AXIS_VERTICAL_COSINE {
+            Some((
+                Severity::Warning,
+                format!(
+                    "{where_}: the mean specific force lies along the body y axis (f/|f| = [{:.3}, \
+                     {:.3}, {:.3}])",
+                    u.x, u.y, u.z
+                ),
+                "the y axis is vertical: a vehicle on its side, or a y-up axis convention read as \
+                 FRD; name the file's axes with --axes",
+            ))
+        } else if u.x.abs() > AXIS_VERTICAL_COSINE {
+            Some((
+                Severity::Info,
+                format!(
+                    "{where_}: the mean specific force lies along the body x axis (f/|f| = [{:.3}, \
+                     {:.3}, {:.3}])",
+                    u.x, u.y, u.z
+                ),
+                "the x axis is vertical: a vehicle standing on its tail or nose (a rocket on its \
+                 pad), or an x-up convention (then name it with --axes)",
+            ))
+        } else {
+            None
+        };
+        if let Some((severity, message, hint)) = axes {
+            report
+                .findings
+                .push(finding(Check::Axes, severity, rows, message, hint));
+        }
+    }
+    // Degrees and the Earth rate.
+    let w_norm = w_mean.norm();
+    let degrees = omega.to_degrees();
+    if (w_norm - degrees).abs() < DEGREE_MATCH * degrees && w_sigma < 0.1 * degrees {
+        let up = if f_norm > 0.0 { f_mean / f_norm } else { Vector3::zeros() };
+        let vertical = w_mean.dot(&up);
+        let horizontal = (w_mean - up * vertical).norm();
+        let components = options.lat.map(|lat| {
+            (vertical - degrees * lat.sin()).abs() < DEGREE_MATCH * degrees
+                && (horizontal - degrees * lat.cos()).abs() < DEGREE_MATCH * degrees
+        });
+        let (severity, because) = match components {
+            Some(true) => (
+                Severity::Error,
+                "and its vertical and horizontal parts are those of the Earth rate at this \
+                 latitude times 180/pi",
+            ),
+            Some(false) => (Severity::Warning, "(its components do not match the latitude)"),
+            None => (Severity::Warning, "(give the latitude for a sharper test)"),
+        };
+        report.findings.push(finding(
+            Check::Degrees,
+            severity,
+            rows,
+            format!(
+                "{where_}: mean |omega| = {w_norm:.4e} rad/s is 180/pi times the Earth rate \
+                 ({degrees:.4e}) {because}"
+            ),
+            "the gyros look like degrees per second (or increments in degrees): the core takes \
+             radians; convert them (or, for a consumer gyro with a bias this large, ignore this)",
+        ));
+        return;
+    }
+    let (message, hint) = if w_sigma >= 0.1 * omega {
+        (
+            format!(
+                "{where_}: the mean rate is known only to {w_sigma:.2e} rad/s, more than a tenth \
+                 of the Earth rate {omega:.4e}"
+            ),
+            "the gyros are too noisy (or the windows too short) to see the Earth rate: heading \
+             cannot come from gyrocompassing on these data",
+        )
+    } else if (0.5 * omega..=2.0 * omega).contains(&w_norm) {
+        (
+            format!(
+                "{where_}: mean |omega| = {w_norm:.4e} rad/s, {:.3} times the Earth rate",
+                w_norm / omega
+            ),
+            "the gyros see the Earth rate: gyrocompassing can find the heading",
+        )
+    } else {
+        (
+            format!(
+                "{where_}: mean |omega| = {w_norm:.4e} rad/s, {:.3} times the Earth rate",
+                w_norm / omega
+            ),
+            "a gyro bias (or a slow motion) hides the Earth rate: heading cannot come from \
+             gyrocompassing on these data",
+        )
+    };
+    report
+        .findings
+        .push(finding(Check::EarthRate, Severity::Info, rows, message, hint));
+}
