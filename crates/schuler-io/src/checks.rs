@@ -63,6 +63,9 @@ pub(crate) struct Checks {
     /// Whether the end of the file was reported ([`Checks::finish`]).
     finished: bool,
     warnings: Vec<Warning>,
+    /// Whether time that goes backwards or repeats is let through
+    /// ([`crate::Validation::Lenient`]).
+    disorder_allowed: bool,
 }
 
 impl Checks {
@@ -78,7 +81,14 @@ impl Checks {
             first_unlisted: 0,
             finished: false,
             warnings: Vec::new(),
+            disorder_allowed: false,
         }
+    }
+
+    /// Let time that goes backwards or repeats through ([`crate::Validation::Lenient`]): the
+    /// sample is taken and the next interval is measured from it.
+    pub(crate) fn allow_disorder(&mut self) {
+        self.disorder_allowed = true;
     }
 
     /// Check the sample at time `t` \[s\] on line `at`: fails unless `t` comes after the
@@ -87,6 +97,11 @@ impl Checks {
     #[inline]
     pub(crate) fn check(&mut self, at: At, t: f64) -> Result<()> {
         if t <= self.t_prev {
+            if self.disorder_allowed {
+                self.t_prev = t;
+                self.row_prev = at.row;
+                return Ok(());
+            }
             return Err(self.time_error(at, t));
         }
         let dt = t - self.t_prev;

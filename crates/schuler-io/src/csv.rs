@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::axes::AxisConvention;
 use crate::checks::Declared;
 use crate::error::{Error, Result};
-use crate::fields::{check_whole, Layout, Separator};
+use crate::fields::{check_whole, Finite, Layout, Separator};
 use crate::reader::{ParseRow, Sample, Start};
 use crate::records::{shorten, ImuKind, ReadOptions};
 use crate::source::{At, Lines};
@@ -291,6 +291,7 @@ pub(crate) fn start(
         separator: Separator::Comma,
         names: file_names,
         hint: ROW_HINT,
+        finite: Finite::Required,
     };
     let declared = match header.declares {
         Declares::Increments => Declared {
@@ -336,6 +337,13 @@ pub(crate) struct Rows {
     names: &'static [&'static str; 7],
     /// The gyro and accelerometer quanta of the file's axes, for pulse counts.
     scale: Option<([f64; 3], [f64; 3])>,
+}
+
+impl Rows {
+    /// Return NaN and infinity as read ([`crate::Validation::Lenient`]).
+    pub(crate) fn allow_non_finite(&mut self) {
+        self.layout.finite = Finite::Allowed;
+    }
 }
 
 impl ParseRow for Rows {

@@ -14,6 +14,16 @@ pub(crate) enum Separator {
     Whitespace,
 }
 
+/// Whether a line's numbers must be finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Finite {
+    /// NaN or infinity is an error (the default of every reader).
+    Required,
+    /// NaN and infinity are returned as read ([`crate::Validation::Lenient`], for the
+    /// self-test, which reports them).
+    Allowed,
+}
+
 /// What a line of a format must hold, for parsing and for messages.
 pub(crate) struct Layout<'a, const N: usize> {
     /// How fields are separated.
@@ -22,6 +32,8 @@ pub(crate) struct Layout<'a, const N: usize> {
     pub names: [&'a str; N],
     /// What to do about a malformed line.
     pub hint: &'a str,
+    /// Whether NaN and infinity are errors.
+    pub finite: Finite,
 }
 
 impl<const N: usize> Layout<'_, N> {
@@ -50,7 +62,7 @@ impl<const N: usize> Layout<'_, N> {
                 Ok(v) => v,
                 Err(_) => return Err(self.number_error(i, field, at)),
             };
-            if !value.is_finite() {
+            if !value.is_finite() && self.finite == Finite::Required {
                 return Err(Error::NonFinite {
                     path: at.path_buf(),
                     row: at.row,
@@ -101,10 +113,11 @@ impl<const N: usize> Layout<'_, N> {
     }
 }
 
-/// Fail unless every value of `counts` is a whole number (pulse counts are integers).
+/// Fail unless every finite value of `counts` is a whole number (pulse counts are integers;
+/// non-finite values are the caller's to refuse or pass on).
 pub(crate) fn check_whole(counts: &[f64], names: &[&str], at: At) -> Result<()> {
     for (value, name) in counts.iter().zip(names) {
-        if value.fract() != 0.0 {
+        if value.is_finite() && value.fract() != 0.0 {
             return Err(Error::Syntax {
                 path: at.path_buf(),
                 row: at.row,

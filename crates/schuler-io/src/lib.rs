@@ -97,5 +97,5 @@ pub use psins::ARCSEC;
 pub use reader::{ImuBlock, ImuReader};
 pub use records::{
     detect_format, read_imu, read_imu_with, ImuFormat, ImuKind, ImuRecords, InitialState,
-    MagnitudeCheck, PulseCounts, ReadOptions,
+    MagnitudeCheck, PulseCounts, ReadOptions, Validation,
 };

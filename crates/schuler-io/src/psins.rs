@@ -26,7 +26,7 @@ use std::path::Path;
 use crate::axes::AxisConvention;
 use crate::checks::Declared;
 use crate::error::{Error, Result};
-use crate::fields::{check_whole, Layout, Separator};
+use crate::fields::{check_whole, Finite, Layout, Separator};
 use crate::reader::{ParseRow, Sample, Start};
 use crate::records::{ImuKind, InitialState};
 use crate::source::{At, Lines};
@@ -67,6 +67,7 @@ pub(crate) fn start(lines: &mut Lines, path: &Path, axes: AxisConvention) -> Res
             separator: Separator::Whitespace,
             names: HEADER_NAMES[i],
             hint: HEADER_HINT,
+            finite: Finite::Required,
         };
         let Some((line, row_number)) = lines.next_content_line(b'%')? else {
             return Err(Error::Format {
@@ -138,6 +139,7 @@ pub(crate) fn start(lines: &mut Lines, path: &Path, axes: AxisConvention) -> Res
         names: COUNT_NAMES,
         hint: "every data row of a PSINS SIMU file has six pulse counts gx gy gz ax ay az; fix \
                the line at the source (the reader never skips a row)",
+        finite: Finite::Required,
     };
     let declared = Declared {
         kind: ImuKind::Counts {
@@ -174,6 +176,13 @@ pub(crate) struct Rows {
     /// Quanta of the file's axes \[rad, m/s per count\].
     gyro_quantum: [f64; 3],
     accel_quantum: [f64; 3],
+}
+
+impl Rows {
+    /// Return NaN and infinity as read ([`crate::Validation::Lenient`]).
+    pub(crate) fn allow_non_finite(&mut self) {
+        self.layout.finite = Finite::Allowed;
+    }
 }
 
 impl ParseRow for Rows {

@@ -18,7 +18,7 @@ use crate::checks::{
 };
 use crate::error::{Error, Result, Warning};
 use crate::records::{
-    detect_format, ImuFormat, ImuKind, InitialState, MagnitudeCheck, ReadOptions,
+    detect_format, ImuFormat, ImuKind, InitialState, MagnitudeCheck, ReadOptions, Validation,
 };
 use crate::source::{At, Lines};
 use crate::{csv, psins, text};
@@ -149,6 +149,17 @@ pub(crate) enum Rows {
     Text(text::Rows),
 }
 
+impl Rows {
+    /// Return NaN and infinity as read ([`Validation::Lenient`]).
+    fn allow_non_finite(&mut self) {
+        match self {
+            Rows::Csv(r) => r.allow_non_finite(),
+            Rows::Psins(r) => r.allow_non_finite(),
+            Rows::Text(r) => r.allow_non_finite(),
+        }
+    }
+}
+
 /// What a format's reader knows once its header is read: the declared kind (for the
 /// magnitude check), the header's initial state and the parser of the data lines.
 pub(crate) struct Start {
@@ -237,17 +248,22 @@ impl ImuReader {
         let Start {
             declared,
             initial,
-            rows,
+            mut rows,
         } = match format {
             ImuFormat::Csv => csv::start(&mut lines, path, axes, options)?,
             ImuFormat::Psins => psins::start(&mut lines, path, axes)?,
             ImuFormat::Text | ImuFormat::Auto => text::start(),
         };
+        let mut checks = Checks::new();
+        if options.validation == Validation::Lenient {
+            rows.allow_non_finite();
+            checks.allow_disorder();
+        }
         let mut reader = ImuReader {
             lines,
             path: path.to_path_buf(),
             rows,
-            checks: Checks::new(),
+            checks,
             format,
             axes,
             kind: declared.kind,

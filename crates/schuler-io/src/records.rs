@@ -188,6 +188,19 @@ pub enum MagnitudeCheck {
     Off,
 }
 
+/// How strictly the readers validate the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Validation {
+    /// Fail on NaN or infinite values and on time that goes backwards or repeats (the
+    /// default: the navigators need it).
+    #[default]
+    Strict,
+    /// Return such samples as they are, so that a checker (the self-test,
+    /// `schuler::init::selftest`) can report every one of them in one pass. Syntax errors
+    /// (a field that is not a number, a wrong number of fields) still fail.
+    Lenient,
+}
+
 /// How to read an IMU file; [`ReadOptions::default`] detects everything.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReadOptions {
@@ -203,6 +216,8 @@ pub struct ReadOptions {
     pub accel_quantum: Option<[f64; 3]>,
     /// Whether to check that magnitudes fit the declared kind.
     pub magnitude_check: MagnitudeCheck,
+    /// Whether NaN, infinity and disordered time fail the read.
+    pub validation: Validation,
 }
 
 /// Read an IMU file in `format` whose body axes are `axes` (`None`: the format's own, FRD

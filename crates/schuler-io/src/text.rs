@@ -6,7 +6,7 @@
 use crate::checks::Declared;
 use crate::csv::INCREMENT_COLUMNS;
 use crate::error::Result;
-use crate::fields::{Layout, Separator};
+use crate::fields::{Finite, Layout, Separator};
 use crate::reader::{ParseRow, Sample, Start};
 use crate::records::ImuKind;
 use crate::source::At;
@@ -29,6 +29,7 @@ pub(crate) fn start() -> Start {
                 hint: "every line holds 7 numbers t dtheta_x dtheta_y dtheta_z dv_x dv_y dv_z \
                        separated by spaces or tabs (lines starting with # are comments); fix \
                        the line at the source (the reader never skips a row)",
+                finite: Finite::Required,
             },
         }),
     }
@@ -37,6 +38,13 @@ pub(crate) fn start() -> Start {
 /// The data lines of a text file.
 pub(crate) struct Rows {
     layout: Layout<'static, 7>,
+}
+
+impl Rows {
+    /// Return NaN and infinity as read ([`crate::Validation::Lenient`]).
+    pub(crate) fn allow_non_finite(&mut self) {
+        self.layout.finite = Finite::Allowed;
+    }
 }
 
 impl ParseRow for Rows {

@@ -13,6 +13,7 @@ mod errors;
 mod navigation;
 mod pipeline;
 mod rotation;
+mod selftest;
 mod sim;
 
 /// The native module.
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     navigation::register(m)?;
     pipeline::register(m)?;
+    selftest::register(m)?;
     Ok(())
 }

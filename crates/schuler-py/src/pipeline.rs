@@ -6,6 +6,12 @@
 //! write the rows of the completed updates ([`schuler_io::NavWriter`], whole lines only), then
 //! report progress to Python and check for Ctrl-C. Memory is one block, whatever the file's
 //! length. The GIL is released while a block is processed.
+//!
+//! Every sample also goes through the self-test's streaming checker
+//! ([`schuler::init::selftest::StreamChecker`]); the last column of the navigation CSV,
+//! `flags`, is the bitwise OR of the [`Flags`] of the samples of each update (a spike, known
+//! one sample late, is put on the row of its own sample when that row is still in the block
+//! being navigated, else on the next row), and the summary counts them.
 
 use std::path::PathBuf;
 
@@ -14,6 +20,7 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use schuler::init::selftest::{median_interval, Check, Flags, StreamChecker, StreamConfig};
 use schuler::navigation::{
     Guidance, NavState, Navigator, ParameterUnit, RateIncrements, RateModel, Route, Waypoint,
     PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
@@ -198,11 +205,16 @@ pub fn navigate_file<'py>(
         }
     };
     let columns = parameter_columns();
+    // The flags column follows the parameters (`parameters=false` keeps the contract's ten
+    // columns only; the summary still counts the flags).
     let extra: Vec<&str> = if guidance.is_some() {
-        columns.iter().map(String::as_str).collect()
+        let mut extra: Vec<&str> = columns.iter().map(String::as_str).collect();
+        extra.push(FLAGS_COLUMN);
+        extra
     } else {
         Vec::new()
     };
+    let has_flags_column = guidance.is_some();
     let writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
     let mut stage = Stage {
         navigator,
@@ -214,6 +226,7 @@ pub fn navigate_file<'py>(
         t0: initial.t,
         skipped: 0,
         used: 0,
+        checks: FlagStage::new(kind, has_flags_column),
     };
     let progress = progress.map(Bound::unbind);
     let file_len = reader.file_len();
@@ -264,6 +277,7 @@ pub fn navigate_file<'py>(
         skipped,
         used,
         t0,
+        checks,
         ..
     } = stage;
     if used == 0 {
@@ -292,6 +306,7 @@ pub fn navigate_file<'py>(
     summary.set_item("axes", axes.name())?;
     summary.set_item("kind", kind_name(kind))?;
     summary.set_item("warnings", PyList::new(py, warnings)?)?;
+    summary.set_item("flags", checks.summary(py)?)?;
     summary.set_item(
         "final_state",
         crate::navigation::state_to_array(&navigator.state()).to_vec(),
@@ -468,12 +483,144 @@ struct Stage {
     t0: f64,
     skipped: usize,
     used: usize,
+    checks: FlagStage,
+}
+
+/// The name of the navigation CSV's last column: the self-test's [`Flags`] of each update.
+pub const FLAGS_COLUMN: &str = "flags";
+
+/// The streaming self-test of the pipeline: the checker, the flags of the update being
+/// built, and the counts for the summary.
+struct FlagStage {
+    checker: StreamChecker,
+    /// Flags of the samples since the last row written.
+    pending: Flags,
+    /// Whether the previous sample closed a row (then its late flags belong to that row).
+    previous_closed_row: bool,
+    /// Samples flagged, by bit, and the file line of the first.
+    samples: [u64; 8],
+    first_line: [usize; 8],
+    flagged_samples: u64,
+    flagged_rows: u64,
+    /// Whether the rows carry the flags column (as the last of `OutBlock::extra`).
+    column: bool,
+}
+
+impl FlagStage {
+    fn new(kind: ImuKind, column: bool) -> Self {
+        let resolution = match kind {
+            ImuKind::Counts {
+                gyro_quantum: g,
+                accel_quantum: a,
+            } => [g[0], g[1], g[2], a[0], a[1], a[2]],
+            _ => [0.0; 6],
+        };
+        FlagStage {
+            checker: StreamChecker::new(StreamConfig {
+                interval: None,
+                resolution,
+            }),
+            pending: Flags::NONE,
+            previous_closed_row: false,
+            samples: [0; 8],
+            first_line: [0; 8],
+            flagged_samples: 0,
+            flagged_rows: 0,
+            column,
+        }
+    }
+
+    /// The reference interval from a block's first 1000 intervals, once.
+    fn start(&mut self, t: &[f64]) {
+        if self.checker.interval().is_none() {
+            if let Some(dt) = median_interval(&t[..t.len().min(1001)]) {
+                self.checker.set_interval(dt);
+            }
+        }
+    }
+
+    fn count(&mut self, flags: Flags, line: usize) {
+        if flags.is_empty() {
+            return;
+        }
+        self.flagged_samples += 1;
+        for (bit, f) in Flags::ALL.iter().enumerate() {
+            if flags.contains(*f) {
+                if self.samples[bit] == 0 {
+                    self.first_line[bit] = line;
+                }
+                self.samples[bit] += 1;
+            }
+        }
+    }
+
+    /// Check the sample `k` of `block`; late flags of the previous sample go on the last row
+    /// of `out` if that sample closed it and it is still there, else on the pending update.
+    #[inline]
+    fn sample(&mut self, block: &ImuBlock, k: usize, out: &mut OutBlock) {
+        let v = self.checker.push(block.t[k], &block.gyro[k], &block.accel[k]);
+        if !v.previous.is_empty() {
+            let line = if k > 0 { block.rows[k - 1] } else { block.rows[k] };
+            self.count(v.previous, line);
+            match out.extra.last_mut() {
+                Some(last) if self.previous_closed_row && k > 0 && self.column => {
+                    let before = *last as u32;
+                    *last = f64::from(before | v.previous.0);
+                    if before == 0 {
+                        self.flagged_rows += 1;
+                    }
+                }
+                _ => self.pending |= v.previous,
+            }
+        }
+        self.count(v.flags, block.rows[k]);
+        self.pending |= v.flags;
+        self.previous_closed_row = false;
+    }
+
+    /// A row was written for the samples since the last one: its flags value.
+    #[inline]
+    fn close_row(&mut self) -> f64 {
+        let flags = std::mem::take(&mut self.pending);
+        self.previous_closed_row = true;
+        if !flags.is_empty() {
+            self.flagged_rows += 1;
+        }
+        f64::from(flags.0)
+    }
+
+    /// `{"samples": flagged samples, "rows": flagged rows, "checks": {name: {"samples",
+    /// "first_line"}}}`.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("samples", self.flagged_samples)?;
+        d.set_item("rows", self.flagged_rows)?;
+        let checks = PyDict::new(py);
+        for (bit, f) in Flags::ALL.iter().enumerate() {
+            if self.samples[bit] == 0 {
+                continue;
+            }
+            let name = Check::ALL
+                .into_iter()
+                .find(|c| c.flag() == Some(*f))
+                .map_or("?", |c| c.name());
+            let c = PyDict::new(py);
+            c.set_item("samples", self.samples[bit])?;
+            c.set_item("first_line", self.first_line[bit])?;
+            c.set_item("bit", f.0)?;
+            checks.set_item(name, c)?;
+        }
+        d.set_item("checks", checks)?;
+        Ok(d)
+    }
 }
 
 impl Stage {
     fn block(&mut self, input: &InBlock, out: &mut OutBlock) -> Result<(), Stop> {
         let block = &input.block;
+        self.checks.start(&block.t);
         for k in 0..block.len() {
+            self.checks.sample(block, k, out);
             let t = block.t[k];
             let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
             if t <= self.t0 {
@@ -512,6 +659,9 @@ impl Stage {
                             .parameters(&state, self.navigator.last_update_means())
                             .map_err(|e| Stop::Nav(e, block.rows[k]))?;
                         out.extra.extend_from_slice(&csv_units(p.row()));
+                        out.extra.push(self.checks.close_row());
+                    } else {
+                        self.checks.close_row();
                     }
                     out.rows.push(nav_row(&state));
                 }
@@ -538,7 +688,7 @@ fn nav_error(py: Python<'_>, e: &schuler::Error, path: &std::path::Path, row: us
     new
 }
 
-fn kind_name(kind: ImuKind) -> &'static str {
+pub(crate) fn kind_name(kind: ImuKind) -> &'static str {
     match kind {
         ImuKind::Increments => "increments",
         ImuKind::Rates => "rates",
@@ -580,7 +730,7 @@ fn rate_model(read: Option<&Bound<'_, PyDict>>) -> PyResult<RateModel> {
     }
 }
 
-fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
+pub(crate) fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
     let mut options = ReadOptions::default();
     let Some(d) = read else {
         return Ok(options);
