@@ -369,6 +369,23 @@ def _align(args: argparse.Namespace) -> int:
     return 0
 
 
+def _selftest(args: argparse.Namespace) -> int:
+    import json
+
+    from . import selftest
+
+    if args.imu is None:
+        kat = selftest.known_answer()
+        report = selftest.Report(findings=[], known_answers=kat)
+    else:
+        report = selftest.check_file(args.imu, args.format, args.axes, lat_deg=args.lat)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print(report.text(rows="line"))
+    return 0 if report.ok else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``schuler`` and its subcommands."""
     parser = argparse.ArgumentParser(
@@ -607,6 +624,26 @@ def build_parser() -> argparse.ArgumentParser:
     al2.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
     al2.add_argument("--json", action="store_true", help="one JSON object (degrees)")
     al2.set_defaults(func=_align)
+
+    st = sub.add_parser(
+        "selftest",
+        help="self-test: the software's known answers, and the checks of an IMU file",
+        description="Without IMU: the known-answer test of the software (the core's algorithms "
+        "against published values). With IMU: that, then every check of the data in one pass "
+        "(NaN/inf, time order, gaps, jitter, saturation, stuck channels, spikes, units, degrees, "
+        "gravity and Earth rate at rest, axis convention), each finding with its severity, the "
+        "file lines concerned and a hint. Exits 1 if anything is an error, else 0 (see "
+        "docs/selftest.md).",
+        epilog="Example: schuler selftest out/imu.csv",
+    )
+    st.add_argument("imu", nargs="?", default=None, help="the IMU file (as for schuler navigate)")
+    st.add_argument("--format", choices=["auto", "csv", "psins", "text"], default="auto")
+    st.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
+    st.add_argument(
+        "--lat", type=float, default=None, help="latitude [deg] (default: the file header's)"
+    )
+    st.add_argument("--json", action="store_true", help="the report as JSON")
+    st.set_defaults(func=_selftest)
     return parser
 
 

@@ -392,8 +392,10 @@ PARAMETER_COLUMNS: list[str] = list(_core.parameter_columns()[0])
 
 
 def parameter_columns() -> list[str]:
-    """The extra columns of ``schuler navigate``'s CSV (angles ``_deg``, rates ``_dps``)."""
-    return list(_core.parameter_columns()[1])
+    """The extra columns of ``schuler navigate``'s CSV (angles ``_deg``, rates ``_dps``), the
+    last being ``flags``: the self-test's bitmask of each update (:data:`schuler.selftest.FLAGS`,
+    ``docs/selftest.md``)."""
+    return [*_core.parameter_columns()[1], "flags"]
 
 
 def parameters(

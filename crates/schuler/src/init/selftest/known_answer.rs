@@ -4,7 +4,7 @@
 //! | check | reference |
 //! |---|---|
 //! | `gravity` | WGS-84 normal gravity at 0, 45, 90 deg: 9.7803253359, 9.8061977693, 9.8321849378 m/s^2 (NIMA TR8350.2, 3rd ed., 2000, Table 3.4 and eq 4-1) |
-//! | `ecef` | the pole at the semi-minor axis `b = 6356752.3142 m` (TR8350.2 Table 3.3), a point on the equator at `a + h`, and the round trip geodetic → ECEF → geodetic at 30 deg, 114 deg, 20 m to 1e-9 m |
+//! | `ecef` | the pole at the semi-minor axis `b = 6356752.3142 m` (TR8350.2 Table 3.3), a point on the equator at `a + h`, and the round trip geodetic → ECEF → geodetic at 30 deg, 114 deg, 20 m to 1e-8 m (the float resolution of ECEF is 1e-9 m) |
 //! | `euler` | `C_n^b` for heading 30, pitch 20, roll 10 deg from the closed form of the z-y-x sequence (Groves 2013, *Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems*, 2nd ed., eq 2.22, transposed; seed eq 6), and back (seed eq 7) |
 //! | `quaternion` | Hamilton's product `(1 + 2i + 3j + 4k)(5 + 6i + 7j + 8k) = -60 + 12i + 30j + 24k` and `i j = k` (Hamilton 1844; Kuipers 1999, *Quaternions and Rotation Sequences*, §5.5) |
 //! | `rotation-vector` | `φ = (π/3) (1, 1, 1)/√3` ↔ `q = [cos π/6, sin(π/6)/√3 (1, 1, 1)]` (Bortz 1971; the contract's definition) |
@@ -74,7 +74,7 @@ fn ecef() -> KnownAnswer {
     let trip = ((lat2 - lat).abs() * WGS84.a)
         .max((lon2 - lon).abs() * WGS84.a)
         .max((h2 - h).abs());
-    judge("ecef", trip, 1e-9, "m (round trip)")
+    judge("ecef", trip, 1e-8, "m (round trip)")
 }
 
 fn euler() -> KnownAnswer {

@@ -31,7 +31,7 @@ pub use record::{
 };
 pub use report::{Check, Finding, Report, Severity, MAX_EXAMPLES};
 pub use stream::{
-    median_interval, Flags, StreamChecker, StreamConfig, Verdict, CHANNELS, GAP_FACTOR,
-    JITTER_TOLERANCE, MIN_STUCK_RUN, SATURATION_PROBABILITY, SCALE_WARMUP, SPIKE_FACTOR,
+    median_interval, Flags, StreamChecker, StreamConfig, Verdict, CHANNELS, GAP_FACTOR, MIN_PAIRS,
+    JITTER_TOLERANCE, MIN_STUCK_RUN, SATURATION_PROBABILITY, SCALE_WARMUP, SPIKE_FACTOR, STUCK_RUN_RATIO,
     STUCK_PROBABILITY,
 };

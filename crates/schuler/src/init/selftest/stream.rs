@@ -77,7 +77,9 @@ const SCALE_CLIP: f64 = 4.0;
 /// Weight of a new value in the channel's mean (for the saturation test).
 const MEAN_WEIGHT: f64 = 1.0 / 1024.0;
 
-/// A scale is at least this fraction of the channel's magnitude (exact data have none).
+/// A scale is at least this fraction of the largest magnitude the channel's triad (gyros or
+/// accelerometers) has shown so far: exact data have no scatter, and a channel that should be
+/// zero carries rounding noise of 1e-21 that is no spike.
 const RELATIVE_FLOOR: f64 = 1e-9;
 
 /// A run of repeats is "stuck" when the chance of it, `p^(L-1)`, is below this.
@@ -92,8 +94,14 @@ pub const MIN_STUCK_RUN: u32 = 5;
 /// Shortest saturated run \[samples\].
 pub const MIN_SATURATION_RUN: u32 = 3;
 
-/// Pairs of samples a channel must have shown (outside runs) before runs are judged.
-const MIN_PAIRS: u64 = 50;
+/// Pairs of samples a channel must have shown (outside runs) before runs are judged (10 s at
+/// 100 Hz: enough to have seen the channel's natural runs).
+pub const MIN_PAIRS: u64 = 1000;
+
+/// A stuck run is more than this many times the longest natural run of the channel so far
+/// (quantised counts with carried remainders repeat in long correlated runs that the
+/// independent-repeat chance `p^(L-1)` alone would call improbable).
+pub const STUCK_RUN_RATIO: u32 = 4;
 
 /// The per-sample findings as a bitmask (the navigators' `flags` column).
 ///
@@ -199,9 +207,10 @@ pub struct Verdict {
 /// The state of one channel.
 #[derive(Debug, Clone, Copy)]
 struct Channel {
-    /// The last two finite values (NaN until seen).
+    /// The last three finite values (NaN until seen).
     prev: f64,
     prev2: f64,
+    prev3: f64,
     /// Mean absolute difference (the scale) and the differences seen.
     scale: f64,
     diffs: u32,
@@ -209,9 +218,11 @@ struct Channel {
     mean: f64,
     max: f64,
     min: f64,
-    /// Length of the current run of equal values and what it was flagged as.
+    /// Length of the current run of equal values and what it was flagged as; the longest run
+    /// that ended unflagged.
     run: u32,
     run_flag: Flags,
+    longest: u32,
     /// Repeats and pairs outside flagged and current runs; `ln p` of the repeat probability.
     repeats: u64,
     pairs: u64,
@@ -224,6 +235,7 @@ impl Channel {
         Channel {
             prev: f64::NAN,
             prev2: f64::NAN,
+            prev3: f64::NAN,
             scale: 0.0,
             diffs: 0,
             mean: 0.0,
@@ -231,6 +243,7 @@ impl Channel {
             min: f64::INFINITY,
             run: 0,
             run_flag: Flags::NONE,
+            longest: 0,
             repeats: 0,
             pairs: 0,
             log_p: 0.0,
@@ -242,10 +255,10 @@ impl Channel {
         }
     }
 
-    /// Take the finite value `x`; returns (flags of this sample, late flags of the previous
-    /// one, samples to backfill).
+    /// Take the finite value `x`, with `peak` the largest magnitude its triad has shown so far;
+    /// returns (flags of this sample, late flags of the previous one, samples to backfill).
     #[inline]
-    fn push(&mut self, x: f64) -> (Flags, Flags, u32) {
+    fn push(&mut self, x: f64, peak: f64) -> (Flags, Flags, u32) {
         let mut now = Flags::NONE;
         let mut late = Flags::NONE;
         let mut backfill = 0;
@@ -258,14 +271,19 @@ impl Channel {
             return (now, late, 0);
         }
         let d = x - self.prev;
-        // Spike on the previous sample: it stands out from both neighbours, one way.
-        if self.diffs >= SCALE_WARMUP && !self.prev2.is_nan() {
+        // Spike on the previous sample: it stands out from both neighbours, one way, by more
+        // than SPIKE_FACTOR times the scale, the floor, the difference before it and the
+        // difference across it.
+        if self.diffs >= SCALE_WARMUP && !self.prev3.is_nan() {
             let d1 = self.prev - self.prev2;
             let d2 = self.prev - x;
-            let floor = self.resolution.max(RELATIVE_FLOOR * self.prev.abs());
-            let threshold = SPIKE_FACTOR * self.scale.max(floor);
-            if d1 * d2 > 0.0 && d1.abs().min(d2.abs()) > threshold {
-                late = Flags::SPIKE;
+            if d1 * d2 > 0.0 {
+                let floor = self.resolution.max(RELATIVE_FLOOR * peak);
+                let local = (self.prev2 - self.prev3).abs().max((x - self.prev2).abs());
+                let threshold = SPIKE_FACTOR * self.scale.max(floor).max(local);
+                if d1.abs().min(d2.abs()) > threshold {
+                    late = Flags::SPIKE;
+                }
             }
         }
         // The scale: running mean, then a clipped exponential average.
@@ -288,11 +306,13 @@ impl Channel {
                     && range > 0.0
                     && (x - self.mean).abs() > 0.25 * range;
                 let flag = if extreme
-                    && self.run >= MIN_SATURATION_RUN
+                    && self.run >= MIN_SATURATION_RUN.max(2 * self.longest + 1)
                     && log_chance < SATURATION_PROBABILITY.ln()
                 {
                     Flags::SATURATION
-                } else if self.run >= MIN_STUCK_RUN && log_chance < STUCK_PROBABILITY.ln() {
+                } else if self.run >= MIN_STUCK_RUN.max(STUCK_RUN_RATIO * self.longest + 1)
+                    && log_chance < STUCK_PROBABILITY.ln()
+                {
                     Flags::STUCK
                 } else {
                     Flags::NONE
@@ -307,6 +327,7 @@ impl Channel {
             if self.run_flag.is_empty() {
                 self.repeats += u64::from(self.run - 1);
                 self.pairs += u64::from(self.run - 1);
+                self.longest = self.longest.max(self.run);
             }
             self.pairs += 1;
             self.run = 1;
@@ -318,6 +339,7 @@ impl Channel {
         } else {
             self.mean += MEAN_WEIGHT * (x - self.mean);
         }
+        self.prev3 = self.prev2;
         self.prev2 = self.prev;
         self.prev = x;
         (now, late, backfill)
@@ -347,6 +369,8 @@ pub struct StreamChecker {
     skip_interval: bool,
     samples: u64,
     channels: [Channel; 6],
+    /// Largest magnitude of a gyro and of an accelerometer value so far.
+    peak: [f64; 2],
 }
 
 impl StreamChecker {
@@ -364,6 +388,7 @@ impl StreamChecker {
             skip_interval: false,
             samples: 0,
             channels: config.resolution.map(Channel::new),
+            peak: [0.0; 2],
         }
     }
 
@@ -398,7 +423,9 @@ impl StreamChecker {
                 v.channels |= 1 << i;
                 continue;
             }
-            let (now, late, backfill) = self.channels[i].push(x);
+            let triad = i / 3;
+            self.peak[triad] = self.peak[triad].max(x.abs());
+            let (now, late, backfill) = self.channels[i].push(x, self.peak[triad]);
             if !now.is_empty() {
                 v.flags |= now;
                 v.channels |= 1 << i;
