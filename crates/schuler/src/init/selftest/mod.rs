@@ -26,8 +26,8 @@ pub mod stream;
 
 pub use known_answer::{known_answer_test, KnownAnswer};
 pub use record::{
-    check_record, RecordKind, RecordOptions, AXIS_UP_COSINE, AXIS_VERTICAL_COSINE, DEGREE_MATCH,
-    MAX_PLAUSIBLE_RATE, MIN_STATIC_WINDOWS, STATIC_ACCEL_SCATTER, STATIC_RATE_LIMIT,
+    check_record, RecordKind, RecordOptions, AXIS_UP_COSINE, AXIS_VERTICAL_COSINE, DEGREE_BAND, DEGREE_MATCH,
+    MAX_PLAUSIBLE_RATE, MIN_STATIC_WINDOWS, STATIC_ACCEL_SCATTER, STATIC_RATE_LIMIT, STATIC_RATE_SCATTER,
 };
 pub use report::{Check, Finding, Report, Severity, MAX_EXAMPLES};
 pub use stream::{

@@ -13,9 +13,9 @@
 //!   unit-dependent checks below are skipped.
 //! * **static windows**: windows of 1 s (at least 10 samples) with no flagged sample whose
 //!   specific force scatters by less than [`STATIC_ACCEL_SCATTER`] (0.2 m/s^2, ten times the
-//!   per-sample noise of a consumer accelerometer at 100 Hz) on every axis and whose mean rate
-//!   and rate scatter are below [`STATIC_RATE_LIMIT`] (0.05 rad/s, 3 deg/s). The checks below
-//!   need [`MIN_STATIC_WINDOWS`] of them:
+//!   per-sample noise of a consumer accelerometer at 100 Hz) on every axis, whose mean rate is
+//!   below [`STATIC_RATE_LIMIT`] (0.01 rad/s) and rate scatter below [`STATIC_RATE_SCATTER`]
+//!   (0.05 rad/s). The checks below need [`MIN_STATIC_WINDOWS`] of them:
 //! * **static gravity** ([`Check::StaticGravity`]): the mean `|f|` of the static windows
 //!   should be `g` (normal gravity at the latitude if given, else 9.80665) within
 //!   [`STATIC_SPECIFIC_FORCE_TOLERANCE`] (0.05 g, the coarse alignment's test); within 5 % of
@@ -28,10 +28,11 @@
 //!   axis is vertical (warning for y: a vehicle on its side or a y-up convention; info for x,
 //!   a rocket on its pad).
 //! * **degrees** ([`Check::Degrees`]): gyros at rest read `|ω| = Ω` (7.292115e-5 rad/s); in
-//!   degrees per second they read `57.3 Ω`. A mean `|ω|` within [`DEGREE_MATCH`] (20 %) of
+//!   degrees per second they read `57.3 Ω`. A mean `|ω|` within [`DEGREE_BAND`] (0.5-2) of
 //!   `57.3 Ω`, known to better than 10 % of it, is an error when the latitude is given and
-//!   the vertical and horizontal components match `57.3 Ω sin L` and `57.3 Ω cos L` as well,
-//!   a warning on the magnitude alone (a consumer gyro's bias can be that large). Rates above
+//!   the vertical and horizontal components match `57.3 Ω sin L` and `57.3 Ω cos L` within
+//!   [`DEGREE_MATCH`] (0.75) `57.3 Ω`, a warning on the magnitude alone (a consumer gyro's bias
+//!   can be that large: 0.12-0.48 deg/s). Rates above
 //!   [`MAX_PLAUSIBLE_RATE`] (35 rad/s, 2000 deg/s, the largest range of common MEMS gyros) are
 //!   a warning too.
 //! * **Earth rate** ([`Check::EarthRate`], info): whether the gyros, averaged over the static
@@ -57,8 +58,14 @@ const UNITS_MAX_DT: f64 = 0.05;
 /// Largest per-axis standard deviation of the specific force in a static window \[m/s^2\].
 pub const STATIC_ACCEL_SCATTER: f64 = 0.2;
 
-/// Largest mean rate and per-axis rate scatter in a static window \[rad/s\].
-pub const STATIC_RATE_LIMIT: f64 = 0.05;
+/// Largest mean rate in a static window \[rad/s\] (0.57 deg/s: above the bias of a consumer
+/// gyro and the Earth rate read in degrees, 0.004 "rad/s"; below a vehicle's slowest turns,
+/// which would otherwise pass for rest: a coordinated turn holds `f` and `ω` constant).
+pub const STATIC_RATE_LIMIT: f64 = 0.01;
+
+/// Largest per-axis rate scatter in a static window \[rad/s\] (ten times a consumer gyro's
+/// per-sample noise at 100 Hz).
+pub const STATIC_RATE_SCATTER: f64 = 0.05;
 
 /// Static windows needed for the static checks.
 pub const MIN_STATIC_WINDOWS: usize = 3;
@@ -69,8 +76,13 @@ pub const AXIS_UP_COSINE: f64 = 0.5;
 /// `|f_x|/|f|` or `|f_y|/|f|` above this at rest: that axis is vertical.
 pub const AXIS_VERTICAL_COSINE: f64 = 0.8;
 
-/// Relative tolerance of the degrees test.
-pub const DEGREE_MATCH: f64 = 0.2;
+/// The mean `|ω|` at rest, in units of `(180/π) Ω`, that looks like degrees: 0.5 to 2 (the
+/// gyros' own errors move the Earth rate they see by up to about `Ω` for a tactical grade).
+pub const DEGREE_BAND: (f64, f64) = (0.5, 2.0);
+
+/// For the degrees error, the vertical and horizontal parts of the mean rate must match
+/// `(180/π) Ω sin L` and `(180/π) Ω cos L` within this many `(180/π) Ω`.
+pub const DEGREE_MATCH: f64 = 0.75;
 
 /// Rates above this \[rad/s\] are beyond common gyros' range (2000 deg/s).
 pub const MAX_PLAUSIBLE_RATE: f64 = 35.0;
@@ -88,8 +100,8 @@ pub enum RecordKind {
 /// Options of [`check_record`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RecordOptions {
-    /// Resolution (quantum) of each channel in the samples' units; `None`: the smallest
-    /// nonzero difference between consecutive values of the channel.
+    /// Resolution (quantum) of each channel in the samples' units; `None`: the checker's own
+    /// estimate, the smallest nonzero step seen ([`StreamConfig::resolution`]).
     pub resolution: Option<[f64; 6]>,
     /// Latitude \[rad\], if known: sharper gravity and degrees tests.
     pub lat: Option<f64>,
@@ -126,9 +138,7 @@ pub fn check_record(
         check_latitude("lat", lat)?;
     }
     let dt = median_interval(t);
-    let resolution = options
-        .resolution
-        .unwrap_or_else(|| estimate_resolution(gyro, accel));
+    let resolution = options.resolution.unwrap_or([0.0; 6]);
     let mut checker = StreamChecker::new(StreamConfig {
         interval: dt,
         resolution,
@@ -172,25 +182,6 @@ pub fn check_record(
     whole_record(&mut report, t, gyro, accel, kind, options, dt, &flags);
     report.findings.sort_by_key(|f| f.check);
     Ok(report)
-}
-
-/// The smallest nonzero difference between consecutive finite values of each channel.
-fn estimate_resolution(gyro: &[[f64; 3]], accel: &[[f64; 3]]) -> [f64; 6] {
-    let mut r = [f64::INFINITY; 6];
-    for k in 1..gyro.len() {
-        for i in 0..6 {
-            let (a, b) = if i < 3 {
-                (gyro[k - 1][i], gyro[k][i])
-            } else {
-                (accel[k - 1][i - 3], accel[k][i - 3])
-            };
-            let d = (b - a).abs();
-            if d > 0.0 && d.is_finite() && d < r[i] {
-                r[i] = d;
-            }
-        }
-    }
-    r.map(|x| if x.is_finite() { x } else { 0.0 })
 }
 
 fn channel_names(mask: u8) -> String {
@@ -377,7 +368,10 @@ fn whole_record(
     };
     // Implausibly fast rates.
     let fast: Vec<usize> = (0..n)
-        .filter(|&k| Vector3::from(gyro[k]).norm() * scale > MAX_PLAUSIBLE_RATE)
+        .filter(|&k| {
+            let rate = Vector3::from(gyro[k]).norm() * scale;
+            rate.is_finite() && rate > MAX_PLAUSIBLE_RATE
+        })
         .collect();
     if !fast.is_empty() {
         report.findings.push(finding(
@@ -438,7 +432,7 @@ fn static_checks(
             let (f_mean, f_var) = window_stats(&accel[start..end], scale);
             let (w_mean, w_var) = window_stats(&gyro[start..end], scale);
             if f_var.max().sqrt() < STATIC_ACCEL_SCATTER
-                && w_var.max().sqrt() < STATIC_RATE_LIMIT
+                && w_var.max().sqrt() < STATIC_RATE_SCATTER
                 && w_mean.norm() < STATIC_RATE_LIMIT
             {
                 windows.push(start);
@@ -537,7 +531,9 @@ fn static_checks(
     // Degrees and the Earth rate.
     let w_norm = w_mean.norm();
     let degrees = omega.to_degrees();
-    if (w_norm - degrees).abs() < DEGREE_MATCH * degrees && w_sigma < 0.1 * degrees {
+    if (DEGREE_BAND.0 * degrees..=DEGREE_BAND.1 * degrees).contains(&w_norm)
+        && w_sigma < 0.1 * degrees
+    {
         let up = if f_norm > 0.0 { f_mean / f_norm } else { Vector3::zeros() };
         let vertical = w_mean.dot(&up);
         let horizontal = (w_mean - up * vertical).norm();

@@ -184,7 +184,8 @@ pub struct StreamConfig {
     /// [`INTERVAL_WARMUP`] positive intervals.
     pub interval: Option<f64>,
     /// The resolution of each channel (its quantum, for pulse counts) in the samples' units; a
-    /// channel's scale is never taken below it. Zero for unquantised data.
+    /// channel's scale is never taken below it. Zero: the smallest nonzero step between
+    /// consecutive values seen so far (the quantum of quantised data, written out as numbers).
     pub resolution: [f64; 6],
 }
 
@@ -227,7 +228,10 @@ struct Channel {
     repeats: u64,
     pairs: u64,
     log_p: f64,
+    /// The configured resolution, and the smallest nonzero step seen (the quantum of
+    /// quantised data, when none is configured).
     resolution: f64,
+    min_step: f64,
 }
 
 impl Channel {
@@ -247,6 +251,7 @@ impl Channel {
             repeats: 0,
             pairs: 0,
             log_p: 0.0,
+            min_step: f64::INFINITY,
             resolution: if resolution.is_finite() && resolution > 0.0 {
                 resolution
             } else {
@@ -278,7 +283,12 @@ impl Channel {
             let d1 = self.prev - self.prev2;
             let d2 = self.prev - x;
             if d1 * d2 > 0.0 {
-                let floor = self.resolution.max(RELATIVE_FLOOR * peak);
+                let step = if self.resolution > 0.0 {
+                    self.resolution
+                } else {
+                    self.min_step
+                };
+                let floor = step.max(RELATIVE_FLOOR * peak);
                 let local = (self.prev2 - self.prev3).abs().max((x - self.prev2).abs());
                 let threshold = SPIKE_FACTOR * self.scale.max(floor).max(local);
                 if d1.abs().min(d2.abs()) > threshold {
@@ -288,6 +298,9 @@ impl Channel {
         }
         // The scale: running mean, then a clipped exponential average.
         let ad = d.abs();
+        if ad > 0.0 && ad < self.min_step {
+            self.min_step = ad;
+        }
         self.diffs = self.diffs.saturating_add(1);
         if self.diffs <= SCALE_WARMUP {
             self.scale += (ad - self.scale) / f64::from(self.diffs);
