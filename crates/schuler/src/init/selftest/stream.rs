@@ -45,7 +45,7 @@
 //!   belong to the run (the whole-record pass flags them too).
 //!
 //! Cost: a few tens of floating-point operations per channel and no logarithm on the common
-//! path (the log of `p` is kept and updated when a run ends).
+//! path (the log of `p` is kept and brought up to date after every 1/64 more pairs).
 
 use std::ops::{BitOr, BitOrAssign};
 
@@ -205,6 +205,27 @@ pub struct Verdict {
     pub backfill: u32,
 }
 
+/// The larger of two numbers, without NaN handling (a plain compare: the values here are
+/// finite once the channel is warm).
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of two numbers, without NaN handling.
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// The state of one channel.
 #[derive(Debug, Clone, Copy)]
 struct Channel {
@@ -228,6 +249,9 @@ struct Channel {
     repeats: u64,
     pairs: u64,
     log_p: f64,
+    /// `log_p` is brought up to date when `pairs` reaches this (every 1/64 more pairs: the
+    /// logarithm stays off the per-sample path).
+    refresh_at: u64,
     /// The configured resolution, and the smallest nonzero step seen (the quantum of
     /// quantised data, when none is configured).
     resolution: f64,
@@ -251,6 +275,7 @@ impl Channel {
             repeats: 0,
             pairs: 0,
             log_p: 0.0,
+            refresh_at: 0,
             min_step: f64::INFINITY,
             resolution: if resolution.is_finite() && resolution > 0.0 {
                 resolution
@@ -262,100 +287,101 @@ impl Channel {
 
     /// Take the finite value `x`, with `peak` the largest magnitude its triad has shown so far;
     /// returns (flags of this sample, late flags of the previous one, samples to backfill).
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, x: f64, peak: f64) -> (Flags, Flags, u32) {
-        let mut now = Flags::NONE;
-        let mut late = Flags::NONE;
-        let mut backfill = 0;
         if self.prev.is_nan() {
             self.prev = x;
             self.mean = x;
             self.max = x;
             self.min = x;
             self.run = 1;
-            return (now, late, 0);
+            return (Flags::NONE, Flags::NONE, 0);
         }
         let d = x - self.prev;
+        let ad = d.abs();
+        let warm = self.diffs >= SCALE_WARMUP;
         // Spike on the previous sample: it stands out from both neighbours, one way, by more
         // than SPIKE_FACTOR times the scale, the floor, the difference before it and the
-        // difference across it.
-        if self.diffs >= SCALE_WARMUP && !self.prev3.is_nan() {
-            let d1 = self.prev - self.prev2;
-            let d2 = self.prev - x;
-            if d1 * d2 > 0.0 {
-                let step = if self.resolution > 0.0 {
-                    self.resolution
-                } else {
-                    self.min_step
-                };
-                let floor = step.max(RELATIVE_FLOOR * peak);
-                let local = (self.prev2 - self.prev3).abs().max((x - self.prev2).abs());
-                let threshold = SPIKE_FACTOR * self.scale.max(floor).max(local);
-                if d1.abs().min(d2.abs()) > threshold {
-                    late = Flags::SPIKE;
-                }
-            }
-        }
+        // difference across it. (Evaluated without branches: noisy data make them
+        // unpredictable.)
+        let d1 = self.prev - self.prev2;
+        let d2 = -d;
+        let step = if self.resolution > 0.0 {
+            self.resolution
+        } else {
+            self.min_step
+        };
+        let floor = fmax(step, RELATIVE_FLOOR * peak);
+        let local = fmax((self.prev2 - self.prev3).abs(), (x - self.prev2).abs());
+        let threshold = SPIKE_FACTOR * fmax(fmax(self.scale, floor), local);
+        // NaN (the first samples) compares false.
+        let spike = warm & (d1 * d2 > 0.0) & (fmin(d1.abs(), ad) > threshold);
+        let late = if spike { Flags::SPIKE } else { Flags::NONE };
         // The scale: running mean, then a clipped exponential average.
-        let ad = d.abs();
-        if ad > 0.0 && ad < self.min_step {
-            self.min_step = ad;
-        }
+        self.min_step = if ad > 0.0 { fmin(self.min_step, ad) } else { self.min_step };
         self.diffs = self.diffs.saturating_add(1);
-        if self.diffs <= SCALE_WARMUP {
-            self.scale += (ad - self.scale) / f64::from(self.diffs);
-        } else {
-            self.scale += SCALE_WEIGHT * (ad.min(SCALE_CLIP * self.scale) - self.scale);
-        }
-        self.max = self.max.max(x);
-        self.min = self.min.min(x);
-        // Runs of equal values.
-        if d == 0.0 {
-            self.run = self.run.saturating_add(1);
-            if self.pairs >= MIN_PAIRS {
-                let log_chance = f64::from(self.run - 1) * self.log_p;
-                let range = self.max - self.min;
-                let extreme = (x == self.max || x == self.min)
-                    && range > 0.0
-                    && (x - self.mean).abs() > 0.25 * range;
-                let flag = if extreme
-                    && self.run >= MIN_SATURATION_RUN.max(2 * self.longest + 1)
-                    && log_chance < SATURATION_PROBABILITY.ln()
-                {
-                    Flags::SATURATION
-                } else if self.run >= MIN_STUCK_RUN.max(STUCK_RUN_RATIO * self.longest + 1)
-                    && log_chance < STUCK_PROBABILITY.ln()
-                {
-                    Flags::STUCK
-                } else {
-                    Flags::NONE
-                };
-                if !flag.is_empty() && self.run_flag.is_empty() {
-                    backfill = self.run - 1;
-                }
-                self.run_flag |= flag;
-                now |= self.run_flag;
-            }
-        } else {
-            if self.run_flag.is_empty() {
-                self.repeats += u64::from(self.run - 1);
-                self.pairs += u64::from(self.run - 1);
-                self.longest = self.longest.max(self.run);
-            }
-            self.pairs += 1;
-            self.run = 1;
-            self.run_flag = Flags::NONE;
-            self.log_p = ((self.repeats as f64 + 1.0) / (self.pairs as f64 + 2.0)).ln();
-        }
-        if self.diffs <= SCALE_WARMUP {
-            self.mean += (x - self.mean) / f64::from(self.diffs + 1);
-        } else {
+        if warm {
+            self.scale += SCALE_WEIGHT * (fmin(ad, SCALE_CLIP * self.scale) - self.scale);
             self.mean += MEAN_WEIGHT * (x - self.mean);
+        } else {
+            let n = f64::from(self.diffs);
+            self.scale += (ad - self.scale) / n;
+            self.mean += (x - self.mean) / (n + 1.0);
         }
+        self.max = fmax(self.max, x);
+        self.min = fmin(self.min, x);
         self.prev3 = self.prev2;
         self.prev2 = self.prev;
         self.prev = x;
-        (now, late, backfill)
+        // Runs of equal values. The run that ends here, if it was not flagged, joins the
+        // statistics (selects rather than branches: quantised data repeat unpredictably).
+        let repeat = d == 0.0;
+        let joins = !repeat & self.run_flag.is_empty();
+        let ended = if joins { self.run } else { 0 };
+        self.repeats += u64::from(ended.saturating_sub(1));
+        self.pairs += u64::from(ended.saturating_sub(1)) + u64::from(!repeat);
+        self.longest = self.longest.max(ended);
+        self.run = if repeat { self.run.saturating_add(1) } else { 1 };
+        self.run_flag = if repeat { self.run_flag } else { Flags::NONE };
+        if self.pairs >= self.refresh_at {
+            self.log_p = ((self.repeats as f64 + 1.0) / (self.pairs as f64 + 2.0)).ln();
+            self.refresh_at = self.pairs + self.pairs / 64 + 1;
+        }
+        if repeat && self.run >= MIN_SATURATION_RUN && self.pairs >= MIN_PAIRS {
+            let (now, backfill) = self.judge_run(x);
+            return (now, late, backfill);
+        }
+        (Flags::NONE, late, 0)
+    }
+
+    /// The current run of `x` (at least [`MIN_SATURATION_RUN`] long): is it improbable, at the
+    /// extreme? Returns its flags and, when it is flagged for the first time, the samples
+    /// before this one that belong to it.
+    #[cold]
+    fn judge_run(&mut self, x: f64) -> (Flags, u32) {
+        let log_chance = f64::from(self.run - 1) * self.log_p;
+        let range = self.max - self.min;
+        let extreme =
+            (x == self.max || x == self.min) && range > 0.0 && (x - self.mean).abs() > 0.25 * range;
+        let flag = if extreme
+            && self.run >= MIN_SATURATION_RUN.max(2 * self.longest + 1)
+            && log_chance < SATURATION_PROBABILITY.ln()
+        {
+            Flags::SATURATION
+        } else if self.run >= MIN_STUCK_RUN.max(STUCK_RUN_RATIO * self.longest + 1)
+            && log_chance < STUCK_PROBABILITY.ln()
+        {
+            Flags::STUCK
+        } else {
+            Flags::NONE
+        };
+        let backfill = if !flag.is_empty() && self.run_flag.is_empty() {
+            self.run - 1
+        } else {
+            0
+        };
+        self.run_flag |= flag;
+        (self.run_flag, backfill)
     }
 }
 
@@ -430,7 +456,8 @@ impl StreamChecker {
         let mut v = Verdict::default();
         self.samples += 1;
         self.check_time(t, &mut v);
-        for (i, &x) in gyro.iter().chain(accel.iter()).enumerate() {
+        let values = [gyro[0], gyro[1], gyro[2], accel[0], accel[1], accel[2]];
+        for (i, &x) in values.iter().enumerate() {
             if !x.is_finite() {
                 v.flags |= Flags::NON_FINITE;
                 v.channels |= 1 << i;
@@ -639,5 +666,49 @@ mod tests {
             Some(0.25)
         );
         assert_eq!(median_interval(&[1.0]), None);
+    }
+}
+
+#[cfg(test)]
+mod timing {
+    use super::*;
+
+    /// Nanoseconds per sample on quantised noisy data, the best of five passes (printed, not
+    /// asserted).
+    #[test]
+    fn cost_per_sample() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let n = 1_000_000;
+        let rows: Vec<([f64; 3], [f64; 3])> = (0..n)
+            .map(|_| {
+                let g = [0, 1, 2].map(|_| (next() * 3.0).round() * 2e-6);
+                let a = [0, 1, 2].map(|_| (next() * 3.0).round() * 1e-4);
+                (g, a)
+            })
+            .collect();
+        let mut c = StreamChecker::new(StreamConfig::default());
+        let start = std::time::Instant::now();
+        let mut any = 0u32;
+        for (k, (g, a)) in rows.iter().enumerate() {
+            let v = c.push(k as f64 * 0.005, g, a);
+            any |= v.flags.0 | v.previous.0;
+        }
+        let mut ns = start.elapsed().as_nanos() as f64 / n as f64;
+        for _ in 0..4 {
+            let mut c = StreamChecker::new(StreamConfig::default());
+            let start = std::time::Instant::now();
+            for (k, (g, a)) in rows.iter().enumerate() {
+                let v = c.push(k as f64 * 0.005, g, a);
+                any |= v.flags.0 | v.previous.0;
+            }
+            ns = ns.min(start.elapsed().as_nanos() as f64 / n as f64);
+        }
+        println!("stream checker: {ns:.1} ns per sample (flags {any})");
     }
 }
