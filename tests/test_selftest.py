@@ -273,6 +273,9 @@ def test_the_flags_column_marks_the_injected_epochs(static, tmp_path):
     nav = tmp_path / "nav.csv"
     result = run("navigate", imu, "--init", out / "truth.csv", "-o", nav, "-q")
     assert result.returncode == 0, result.stderr
+    assert "self-test:" in result.stderr and f"spike 1 (first on line {line(6000)})" in (
+        result.stderr
+    )
     header = nav.read_text().splitlines()[0].split(",")
     assert header[-1] == "flags"
     table = np.loadtxt(nav, delimiter=",", skiprows=1)
@@ -299,3 +302,24 @@ def test_the_flags_column_marks_the_injected_epochs(static, tmp_path):
     assert flagged <= {row_of(k) for k in [6000, 7000, 10000, 10001]} | saturated | stuck
     assert selftest.flag_names(bit["spike"] | bit["stuck"]) == ["stuck", "spike"]
 
+
+
+def test_navigate_file_returns_the_flag_summary(static, tmp_path):
+    from schuler import navigation
+    from schuler.navconfig import load_initial
+
+    t, g, a, out = (x.copy() if isinstance(x, np.ndarray) else x for x in static)
+    _spike(t, g, a)
+    _gap(t, g, a)
+    imu = write(tmp_path / "f.csv", t, g, a)
+    summary = navigation.navigate_file(imu, tmp_path / "n.csv", load_initial(out / "truth.csv"))
+    flags = summary["flags"]
+    assert flags["samples"] == 2 and flags["rows"] == 2
+    assert flags["checks"]["spike"] == {"samples": 1, "first_line": line(6000), "bit": 128}
+    assert flags["checks"]["time-gap"]["first_line"] == line(7000)
+    # Without the parameters the CSV keeps the contract's ten columns; the summary still counts.
+    summary = navigation.navigate_file(
+        imu, tmp_path / "p.csv", load_initial(out / "truth.csv"), parameters=False
+    )
+    assert summary["flags"]["samples"] == 2
+    assert len((tmp_path / "p.csv").read_text().splitlines()[0].split(",")) == 10

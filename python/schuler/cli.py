@@ -277,6 +277,18 @@ def _navigate(args: argparse.Namespace) -> int:
         )
     for warning in summary["warnings"]:
         print(f"schuler navigate: warning: {warning}", file=sys.stderr)
+    flags = summary["flags"]
+    if flags["samples"]:
+        found = ", ".join(
+            f"{name} {c['samples']} (first on line {c['first_line']})"
+            for name, c in flags["checks"].items()
+        )
+        print(
+            f"schuler navigate: self-test: {flags['samples']} samples flagged ({found}); "
+            f"{flags['rows']} rows carry them in the flags column (schuler selftest "
+            f"{args.imu} for the report)",
+            file=sys.stderr,
+        )
     if not args.quiet:
         print(
             f"{args.imu}: {summary['format']} {summary['kind']} ({summary['axes']} axes), "

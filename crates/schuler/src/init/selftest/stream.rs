@@ -19,33 +19,42 @@
 //!   backwards or repeated time is not judged (it spans the bad tag); time follows the new
 //!   tag, so that a clock reset is one finding, not one per sample after it.
 //! * **spike** ([`Flags::SPIKE`], late: it concerns the previous sample): sample `k-1` stands
-//!   out from both neighbours in the same direction by more than [`SPIKE_FACTOR`] times the
-//!   channel's scale `s`, `min(|x_{k-1} - x_{k-2}|, |x_{k-1} - x_k|) > 8 s` with both
-//!   differences of one sign. `s` is the mean of `|x_k - x_{k-1}|`, a running mean over the
-//!   first [`SCALE_WARMUP`] differences and then an exponential average (weight 1/256) of
+//!   out from both neighbours in the same direction, `min(|x_{k-1} - x_{k-2}|,
+//!   |x_{k-1} - x_k|)` with both differences of one sign, by more than [`SPIKE_FACTOR`] (8)
+//!   times the largest of: the channel's scale `s`; the difference before it,
+//!   `|x_{k-2} - x_{k-3}|`, and the one across it, `|x_k - x_{k-2}|` (so that scatter that
+//!   grows suddenly, vibration starting, is not a spike); and a floor, the channel's
+//!   resolution ([`StreamConfig::resolution`], or the smallest nonzero step seen: the quantum
+//!   of quantised data) or 1e-9 of the largest value its triad has shown (rounding noise of a
+//!   channel that should be zero). `s` is the mean of `|x_k - x_{k-1}|`, a running mean over
+//!   the first [`SCALE_WARMUP`] differences and then an exponential average (weight 1/256) of
 //!   the differences clipped at 4 `s`, so that a spike barely moves it. For Gaussian noise
-//!   `s = 0.8 σ_d` and the threshold is 6.4 `σ_d` (a false alarm every 1e10 samples); a step
-//!   (one large difference) or a smooth extremum (two small ones) is not a spike, which
-//!   keeps manoeuvres, vibration and quantised counts (floor: [`StreamConfig::resolution`])
-//!   from being flagged.
+//!   `s = 0.8 σ_d` and the threshold is at least 6.4 `σ_d` (a false alarm about every 1e10
+//!   samples); a step (one large difference) or a smooth extremum (two small ones) is not a
+//!   spike, which keeps manoeuvres and vibration from being flagged.
 //! * **stuck** ([`Flags::STUCK`]) and **saturation** ([`Flags::SATURATION`]): a run of `L`
-//!   exactly equal values is judged against how often the channel repeats itself: with `p`
-//!   the fraction of repeated values so far (`(repeats + 1)/(pairs + 2)`, runs already
-//!   flagged and the current run left out), the run is improbable when `p^(L-1)` is below
-//!   [`STUCK_PROBABILITY`] (1e-9) and `L >= MIN_STUCK_RUN`. Noisy float data repeat almost
-//!   never (`p` ~ 1/n), so 5 repeated samples are already a finding; quantised counts at rest
-//!   repeat often (the laser-gyro's accelerometer count stays at 80 for long stretches), so
-//!   they need a much longer run; a channel that is constant from the start (exact simulated
-//!   data) has no pairs yet and is never flagged. A run is a saturation instead when its value
-//!   is the channel's extreme so far, a quarter of the channel's range or more from its mean,
-//!   and `p^(L-1)` is below [`SATURATION_PROBABILITY`] (also 1e-9: the extreme alone is no
-//!   evidence, quantised counts sit at theirs often) with at least [`MIN_SATURATION_RUN`]
-//!   samples. Every sample of a flagged run carries the flag from the
-//!   sample at which it became improbable; [`Verdict::backfill`] says how many earlier samples
-//!   belong to the run (the whole-record pass flags them too).
+//!   exactly equal values is judged against how the channel repeats itself. With `p` the
+//!   fraction of repeated values so far (`(repeats + 1)/(pairs + 2)`, runs already flagged and
+//!   the current run left out, after at least [`MIN_PAIRS`] pairs), the run is stuck when
+//!   `p^(L-1)` is below [`STUCK_PROBABILITY`] (1e-9) **and** `L` is more than
+//!   [`STUCK_RUN_RATIO`] (4) times the longest natural run of the channel so far (and at
+//!   least [`MIN_STUCK_RUN`]). Noisy float data repeat almost never, so 5 equal samples are
+//!   already a finding; quantised counts with carried remainders repeat in long correlated
+//!   runs (a navigation-grade gyro at rest: 46 samples in an hour, with `p = 0.6`; the
+//!   laser-gyro's accelerometer count sits at 80 for long stretches), which the chance alone
+//!   would call improbable: the ratio to the longest natural run keeps them clean. A channel
+//!   constant from the start (exact simulated data) has no pairs and is never flagged. A run
+//!   is a saturation instead when its value is the channel's extreme so far, a quarter of the
+//!   channel's range or more from its mean, `p^(L-1)` is below [`SATURATION_PROBABILITY`]
+//!   (1e-9) and `L` is at least [`MIN_SATURATION_RUN`] (3) and twice the longest natural run.
+//!   Every sample of a flagged run carries the flag from the sample at which it became
+//!   improbable; [`Verdict::backfill`] says how many earlier samples belong to the run (the
+//!   whole-record pass flags them too).
 //!
-//! Cost: a few tens of floating-point operations per channel and no logarithm on the common
-//! path (the log of `p` is kept and brought up to date after every 1/64 more pairs).
+//! Cost: a few tens of floating-point operations per channel, no logarithm on the common path
+//! (the log of `p` is brought up to date after every 1/64 more pairs) and few branches; about
+//! 80 ns a sample on quantised noisy data (the `timing` test prints it; `docs/selftest.md`
+//! has the pipeline's numbers).
 
 use std::ops::{BitOr, BitOrAssign};
 
