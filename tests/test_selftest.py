@@ -303,7 +303,6 @@ def test_the_flags_column_marks_the_injected_epochs(static, tmp_path):
     assert selftest.flag_names(bit["spike"] | bit["stuck"]) == ["stuck", "spike"]
 
 
-
 def test_navigate_file_returns_the_flag_summary(static, tmp_path):
     from schuler import navigation
     from schuler.navconfig import load_initial

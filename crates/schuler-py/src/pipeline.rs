@@ -558,9 +558,15 @@ impl FlagStage {
     /// of `out` if that sample closed it and it is still there, else on the pending update.
     #[inline]
     fn sample(&mut self, block: &ImuBlock, k: usize, out: &mut OutBlock) {
-        let v = self.checker.push(block.t[k], &block.gyro[k], &block.accel[k]);
+        let v = self
+            .checker
+            .push(block.t[k], &block.gyro[k], &block.accel[k]);
         if !v.previous.is_empty() {
-            let line = if k > 0 { block.rows[k - 1] } else { block.rows[k] };
+            let line = if k > 0 {
+                block.rows[k - 1]
+            } else {
+                block.rows[k]
+            };
             self.count(v.previous, line);
             match out.extra.last_mut() {
                 Some(last) if self.previous_closed_row && k > 0 && self.column => {

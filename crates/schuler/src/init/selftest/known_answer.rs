@@ -22,8 +22,8 @@ use crate::earth::{normal_gravity, omega_ie_n, WGS84};
 use crate::init::coarse_alignment;
 use crate::navigation::{Compensation, NavConfig, NavState, Navigator};
 use crate::rotation::{
-    attitude_matrix, euler_angles, quat_from_dcm, quat_from_rotvec, quat_multiply,
-    rotvec_from_quat, rotvec_from_dcm,
+    attitude_matrix, euler_angles, quat_from_dcm, quat_from_rotvec, quat_multiply, rotvec_from_dcm,
+    rotvec_from_quat,
 };
 
 /// The outcome of one known-answer check.
@@ -94,7 +94,12 @@ fn euler() -> KnownAnswer {
     let c_bn = attitude_matrix(psi, theta, gamma);
     let mut error = (c_bn - expected).abs().max();
     let (h, p, r) = euler_angles(&c_bn);
-    error = error.max((h - psi).abs().max((p - theta).abs()).max((r - gamma).abs()));
+    error = error.max(
+        (h - psi)
+            .abs()
+            .max((p - theta).abs())
+            .max((r - gamma).abs()),
+    );
     judge("euler", error, 1e-14, "")
 }
 
@@ -110,7 +115,11 @@ fn quaternion() -> KnownAnswer {
         &Quaternion::new(0.0, 1.0, 0.0, 0.0),
         &Quaternion::new(0.0, 0.0, 1.0, 0.0),
     );
-    error = error.max((ij.coords - Quaternion::new(0.0, 0.0, 0.0, 1.0).coords).abs().max());
+    error = error.max(
+        (ij.coords - Quaternion::new(0.0, 0.0, 0.0, 1.0).coords)
+            .abs()
+            .max(),
+    );
     judge("quaternion", error, 1e-15, "")
 }
 
@@ -133,27 +142,40 @@ fn rotation_vector() -> KnownAnswer {
 
 fn coning() -> KnownAnswer {
     let mut error: f64 = 0.0;
-    let mut check = |coning, samples, expected: &[(usize, usize, f64)]| match ConingCoefficients::new(
-        coning, samples,
-    ) {
-        Ok(c) => {
-            for &(i, j, k) in expected {
-                error = error.max((c.pair_weight(i, j) - k).abs());
+    let mut check =
+        |coning, samples, expected: &[(usize, usize, f64)]| match ConingCoefficients::new(
+            coning, samples,
+        ) {
+            Ok(c) => {
+                for &(i, j, k) in expected {
+                    error = error.max((c.pair_weight(i, j) - k).abs());
+                }
             }
-        }
-        Err(_) => error = f64::INFINITY,
-    };
+            Err(_) => error = f64::INFINITY,
+        };
     check(Coning::Optimal, 2, &[(0, 1, 2.0 / 3.0)]);
-    check(Coning::Optimal, 3, &[(0, 2, 9.0 / 20.0), (1, 2, 27.0 / 20.0)]);
+    check(
+        Coning::Optimal,
+        3,
+        &[(0, 2, 9.0 / 20.0), (1, 2, 27.0 / 20.0)],
+    );
     check(
         Coning::Optimal,
         4,
-        &[(0, 3, 54.0 / 105.0), (1, 3, 92.0 / 105.0), (2, 3, 214.0 / 105.0)],
+        &[
+            (0, 3, 54.0 / 105.0),
+            (1, 3, 92.0 / 105.0),
+            (2, 3, 214.0 / 105.0),
+        ],
     );
     check(
         Coning::Polynomial,
         3,
-        &[(0, 2, 33.0 / 80.0), (0, 1, 57.0 / 80.0), (1, 2, 57.0 / 80.0)],
+        &[
+            (0, 2, 33.0 / 80.0),
+            (0, 1, 57.0 / 80.0),
+            (1, 2, 57.0 / 80.0),
+        ],
     );
     judge("coning", error, 1e-12, "")
 }

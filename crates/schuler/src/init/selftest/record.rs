@@ -195,7 +195,13 @@ fn channel_names(mask: u8) -> String {
     names.join(", ")
 }
 
-fn finding(check: Check, severity: Severity, rows: &[usize], message: String, hint: &str) -> Finding {
+fn finding(
+    check: Check,
+    severity: Severity,
+    rows: &[usize],
+    message: String,
+    hint: &str,
+) -> Finding {
     Finding {
         check,
         severity,
@@ -324,18 +330,16 @@ fn whole_record(
         return;
     };
     // Units: median |accel| against g and g dt.
-    let mut norms: Vec<f64> = accel
-        .iter()
-        .map(|a| Vector3::from(*a).norm())
-        .collect();
+    let mut norms: Vec<f64> = accel.iter().map(|a| Vector3::from(*a).norm()).collect();
     let a_median = median(&mut norms);
     if dt <= UNITS_MAX_DT && a_median.is_finite() {
         let g_dt = G_STANDARD * dt;
         let midpoint = G_STANDARD * dt.sqrt();
         let near = |value: f64, target: f64| value > target / 4.0 && value < 4.0 * target;
         let wrong = match kind {
-            RecordKind::Increments => (a_median > midpoint && near(a_median, G_STANDARD)).then(|| {
-                (
+            RecordKind::Increments => {
+                (a_median > midpoint && near(a_median, G_STANDARD)).then(|| {
+                    (
                     format!(
                         "declared increments, but the median |dv| is {a_median:.6} m/s: close to \
                          g = 9.8 m/s^2, not to g*dt = {g_dt:.6} m/s for the interval {dt} s"
@@ -343,7 +347,8 @@ fn whole_record(
                     "these look like rates [rad/s, m/s^2], not increments: declare them as rates \
                      (CSV header gyro_*, accel_*) or multiply by the interval",
                 )
-            }),
+                })
+            }
             RecordKind::Rates => (a_median < midpoint && near(a_median, g_dt)).then(|| {
                 (
                     format!(
@@ -418,7 +423,8 @@ fn static_checks(
     let w = ((1.0 / dt).round() as usize).max(10);
     let omega = WGS84.omega_ie;
     let mut windows = Vec::new();
-    let (mut f_sum, mut w_sum, mut w_var_sum) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    let (mut f_sum, mut w_sum, mut w_var_sum) =
+        (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
     let mut static_rows = Vec::new();
     let mut start = 0;
     while start + w <= n {
@@ -451,7 +457,9 @@ fn static_checks(
     let f_mean = f_sum / count;
     let w_mean = w_sum / count;
     // Standard error of the mean rate (white scatter within the windows).
-    let w_sigma = (w_var_sum / count / static_rows.len() as f64).map(f64::sqrt).norm();
+    let w_sigma = (w_var_sum / count / static_rows.len() as f64)
+        .map(f64::sqrt)
+        .norm();
     let rows = &static_rows;
     let where_ = format!(
         "{} static windows of {w} samples ({} samples)",
@@ -459,7 +467,9 @@ fn static_checks(
         rows.len()
     );
     // Gravity.
-    let g = options.lat.map_or(G_STANDARD, |lat| normal_gravity(lat, 0.0));
+    let g = options
+        .lat
+        .map_or(G_STANDARD, |lat| normal_gravity(lat, 0.0));
     let f_norm = f_mean.norm();
     if (f_norm - g).abs() > STATIC_SPECIFIC_FORCE_TOLERANCE {
         let (severity, hint) = if (f_norm - 1.0).abs() < 0.05 {
@@ -534,7 +544,11 @@ fn static_checks(
     if (DEGREE_BAND.0 * degrees..=DEGREE_BAND.1 * degrees).contains(&w_norm)
         && w_sigma < 0.1 * degrees
     {
-        let up = if f_norm > 0.0 { f_mean / f_norm } else { Vector3::zeros() };
+        let up = if f_norm > 0.0 {
+            f_mean / f_norm
+        } else {
+            Vector3::zeros()
+        };
         let vertical = w_mean.dot(&up);
         let horizontal = (w_mean - up * vertical).norm();
         let components = options.lat.map(|lat| {
@@ -547,7 +561,10 @@ fn static_checks(
                 "and its vertical and horizontal parts are those of the Earth rate at this \
                  latitude times 180/pi",
             ),
-            Some(false) => (Severity::Warning, "(its components do not match the latitude)"),
+            Some(false) => (
+                Severity::Warning,
+                "(its components do not match the latitude)",
+            ),
             None => (Severity::Warning, "(give the latitude for a sharper test)"),
         };
         report.findings.push(finding(
@@ -590,9 +607,13 @@ fn static_checks(
              gyrocompassing on these data",
         )
     };
-    report
-        .findings
-        .push(finding(Check::EarthRate, Severity::Info, rows, message, hint));
+    report.findings.push(finding(
+        Check::EarthRate,
+        Severity::Info,
+        rows,
+        message,
+        hint,
+    ));
 }
 
 #[cfg(test)]
@@ -611,8 +632,7 @@ mod tests {
                     s ^= s >> 12;
                     s ^= s << 25;
                     s ^= s >> 27;
-                    (s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-                        - 0.5
+                    (s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
                 })
                 .sum::<f64>()
         };
@@ -662,8 +682,14 @@ mod tests {
     fn rates_as_increments_and_back_are_unit_errors() {
         let (t, g, a) = at_rest(0.7);
         let rate = |v: &Vec<[f64; 3]>| v.iter().map(|x| x.map(|y| y / 0.01)).collect::<Vec<_>>();
-        let r = check_record(&t, &rate(&g), &rate(&a), RecordKind::Increments, &options(0.7))
-            .unwrap();
+        let r = check_record(
+            &t,
+            &rate(&g),
+            &rate(&a),
+            RecordKind::Increments,
+            &options(0.7),
+        )
+        .unwrap();
         assert_eq!(problems(&r), [(Check::Units, Severity::Error)]);
         let r = check_record(&t, &g, &a, RecordKind::Rates, &options(0.7)).unwrap();
         assert_eq!(problems(&r), [(Check::Units, Severity::Error)]);
@@ -685,13 +711,25 @@ mod tests {
         assert_eq!(problems(&r), [(Check::StaticGravity, Severity::Error)]);
         // RFU read as FRD: x = right, y = forward, z = up.
         let rfu = |v: &Vec<[f64; 3]>| v.iter().map(|x| [x[1], x[0], -x[2]]).collect::<Vec<_>>();
-        let r = check_record(&t, &rfu(&g), &rfu(&a), RecordKind::Increments, &options(lat))
-            .unwrap();
+        let r = check_record(
+            &t,
+            &rfu(&g),
+            &rfu(&a),
+            RecordKind::Increments,
+            &options(lat),
+        )
+        .unwrap();
         assert_eq!(problems(&r), [(Check::Axes, Severity::Error)]);
         // On its side: y vertical.
         let side = |v: &Vec<[f64; 3]>| v.iter().map(|x| [x[0], x[2], -x[1]]).collect::<Vec<_>>();
-        let r = check_record(&t, &side(&g), &side(&a), RecordKind::Increments, &options(lat))
-            .unwrap();
+        let r = check_record(
+            &t,
+            &side(&g),
+            &side(&a),
+            RecordKind::Increments,
+            &options(lat),
+        )
+        .unwrap();
         assert_eq!(problems(&r), [(Check::Axes, Severity::Warning)]);
     }
 
@@ -705,7 +743,10 @@ mod tests {
         }
         let r = check_record(&t, &g, &a, RecordKind::Increments, &options(0.7)).unwrap();
         let dup = r.of(Check::TimeDuplicate).next().unwrap();
-        assert_eq!((dup.first, dup.count, dup.severity), (Some(2000), 1, Severity::Error));
+        assert_eq!(
+            (dup.first, dup.count, dup.severity),
+            (Some(2000), 1, Severity::Error)
+        );
         let stuck = r.of(Check::Stuck).next().unwrap();
         assert_eq!((stuck.first, stuck.count), (Some(2999), 101));
         assert_eq!(stuck.examples, [2999, 3000, 3001, 3002, 3003]);
@@ -722,8 +763,14 @@ mod tests {
         let e = check_record(&t, &g, &a, RecordKind::Increments, &options(3.0)).unwrap_err();
         assert_eq!(e.arg(), "lat");
         // A record of one sample, or all NaN, still gives a report.
-        let r = check_record(&[1.0], &[[f64::NAN; 3]], &[[0.0; 3]], RecordKind::Rates, &options(0.7))
-            .unwrap();
+        let r = check_record(
+            &[1.0],
+            &[[f64::NAN; 3]],
+            &[[0.0; 3]],
+            RecordKind::Rates,
+            &options(0.7),
+        )
+        .unwrap();
         assert_eq!(r.of(Check::NonFinite).next().unwrap().first, Some(0));
     }
 }

@@ -59,7 +59,9 @@
 use std::ops::{BitOr, BitOrAssign};
 
 /// The six channels in checker order.
-pub const CHANNELS: [&str; 6] = ["gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"];
+pub const CHANNELS: [&str; 6] = [
+    "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z",
+];
 
 /// An interval longer than this many reference intervals is a gap (as in the file reader).
 pub const GAP_FACTOR: f64 = 1.5;
@@ -327,7 +329,11 @@ impl Channel {
         let spike = warm & (d1 * d2 > 0.0) & (fmin(d1.abs(), ad) > threshold);
         let late = if spike { Flags::SPIKE } else { Flags::NONE };
         // The scale: running mean, then a clipped exponential average.
-        self.min_step = if ad > 0.0 { fmin(self.min_step, ad) } else { self.min_step };
+        self.min_step = if ad > 0.0 {
+            fmin(self.min_step, ad)
+        } else {
+            self.min_step
+        };
         self.diffs = self.diffs.saturating_add(1);
         if warm {
             self.scale += SCALE_WEIGHT * (fmin(ad, SCALE_CLIP * self.scale) - self.scale);
@@ -350,7 +356,11 @@ impl Channel {
         self.repeats += u64::from(ended.saturating_sub(1));
         self.pairs += u64::from(ended.saturating_sub(1)) + u64::from(!repeat);
         self.longest = self.longest.max(ended);
-        self.run = if repeat { self.run.saturating_add(1) } else { 1 };
+        self.run = if repeat {
+            self.run.saturating_add(1)
+        } else {
+            1
+        };
         self.run_flag = if repeat { self.run_flag } else { Flags::NONE };
         if self.pairs >= self.refresh_at {
             self.log_p = ((self.repeats as f64 + 1.0) / (self.pairs as f64 + 2.0)).ln();
@@ -614,8 +624,8 @@ mod tests {
         a[1000][1] = f64::NAN;
         t[1500] -= 0.015; // backwards
         t[2000] = t[1999]; // duplicate tag
-        for k in 2500..5000 {
-            t[k] += 0.05; // a gap of 5 samples before 2500
+        for tk in t.iter_mut().skip(2500) {
+            *tk += 0.05; // a gap of 5 samples before 2500
         }
         t[3000] += 0.002; // jitter: 20 % late, then 20 % early
         g[3500][2] += 1e-4; // spike of 100 sigma
