@@ -411,7 +411,7 @@ impl Channel {
 /// let mut checker = StreamChecker::new(StreamConfig::default());
 /// let mut found = Flags::NONE;
 /// for k in 1..=200 {
-///     let t = if k == 150 { 1.495 } else { k as f64 * 0.01 }; // a tag that goes back
+///     let t = if k == 150 { 1.485 } else { k as f64 * 0.01 }; // a tag that goes back
 ///     let noise = ((k * 7919) % 101) as f64 * 1e-6;
 ///     let v = checker.push(t, &[noise, 0.0, 0.0], &[0.0, 0.0, -0.098 + noise]);
 ///     found |= v.flags;
