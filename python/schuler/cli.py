@@ -277,7 +277,7 @@ def _navigate(args: argparse.Namespace) -> int:
         )
     for warning in summary["warnings"]:
         print(f"schuler navigate: warning: {warning}", file=sys.stderr)
-    flags = summary["flags"]
+    flags = summary.get("flags", {"samples": 0})
     if flags["samples"]:
         found = ", ".join(
             f"{name} {c['samples']} (first on line {c['first_line']})"

@@ -8,10 +8,11 @@
 //! length. The GIL is released while a block is processed.
 //!
 //! Every sample also goes through the self-test's streaming checker
-//! ([`schuler::init::selftest::StreamChecker`]); the last column of the navigation CSV,
-//! `flags`, is the bitwise OR of the [`Flags`] of the samples of each update (a spike, known
-//! one sample late, is put on the row of its own sample when that row is still in the block
-//! being navigated, else on the next row), and the summary counts them.
+//! ([`schuler::init::selftest::StreamChecker`]), on the reader thread (in parallel with the
+//! navigation); the last column of the navigation CSV, `flags`, is the bitwise OR of the
+//! [`Flags`] of the samples of each update (a spike, known one sample late, is on the row of
+//! its own sample, except for the last sample of a block: then on the next row), and the
+//! summary counts them.
 
 use std::path::PathBuf;
 
@@ -215,6 +216,7 @@ pub fn navigate_file<'py>(
         Vec::new()
     };
     let has_flags_column = guidance.is_some();
+    let checker = stream_checker(kind);
     let writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
     let mut stage = Stage {
         navigator,
@@ -226,7 +228,7 @@ pub fn navigate_file<'py>(
         t0: initial.t,
         skipped: 0,
         used: 0,
-        checks: FlagStage::new(kind, has_flags_column),
+        checks: FlagStage::new(has_flags_column),
     };
     let progress = progress.map(Bound::unbind);
     let file_len = reader.file_len();
@@ -236,6 +238,7 @@ pub fn navigate_file<'py>(
     let (outcome, writer) = py.detach(|| {
         run_threads(
             reader,
+            checker,
             writer,
             block_rows.max(1),
             |input: &InBlock, out: &mut OutBlock| stage.block(input, out),
@@ -367,6 +370,10 @@ enum Stop {
 /// A block of samples from the reader thread, with what the reader knew after it.
 struct InBlock {
     block: ImuBlock,
+    /// The self-test's flags of each sample of `block` (late flags on their own sample).
+    flags: Vec<u32>,
+    /// Late flags of the previous block's last sample (known at this block's first).
+    carry: Flags,
     warnings: Vec<schuler_io::Warning>,
     rows_read: usize,
     bytes_read: u64,
@@ -391,6 +398,7 @@ const IN_FLIGHT: usize = 3;
 /// order: the rows navigated before it are written before the writer is returned.
 fn run_threads(
     mut reader: ImuReader,
+    mut checker: StreamChecker,
     mut writer: NavWriter<std::fs::File>,
     block_rows: usize,
     mut navigate: impl FnMut(&InBlock, &mut OutBlock) -> Result<(), Stop>,
@@ -398,23 +406,26 @@ fn run_threads(
 ) -> (Result<(), Stop>, Option<NavWriter<std::fs::File>>) {
     use std::sync::mpsc::sync_channel;
     let (full_tx, full_rx) = sync_channel::<InBlock>(IN_FLIGHT);
-    let (free_tx, free_rx) = sync_channel::<ImuBlock>(IN_FLIGHT);
+    let (free_tx, free_rx) = sync_channel::<(ImuBlock, Vec<u32>)>(IN_FLIGHT);
     let (out_tx, out_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
     let (spent_tx, spent_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
     for _ in 0..IN_FLIGHT {
-        let _ = free_tx.send(ImuBlock::default());
+        let _ = free_tx.send((ImuBlock::default(), Vec::new()));
         let _ = spent_tx.send(OutBlock::default());
     }
     std::thread::scope(|scope| {
         scope.spawn(move || {
-            while let Ok(mut block) = free_rx.recv() {
+            while let Ok((mut block, mut flags)) = free_rx.recv() {
                 let (n, error) = match reader.read_block(&mut block, block_rows) {
                     Ok(n) => (n, None),
                     Err(e) => (block.len(), Some(e)),
                 };
                 let last = n == 0 || error.is_some();
+                let carry = check_block(&mut checker, &block, &mut flags);
                 let input = InBlock {
                     block,
+                    flags,
+                    carry,
                     warnings: reader.take_warnings(),
                     rows_read: reader.rows_read(),
                     bytes_read: reader.bytes_read(),
@@ -454,7 +465,7 @@ fn run_threads(
                 break;
             }
             input.block.clear();
-            let _ = free_tx.send(input.block);
+            let _ = free_tx.send((input.block, input.flags));
             if end {
                 break;
             }
@@ -489,53 +500,82 @@ struct Stage {
 /// The name of the navigation CSV's last column: the self-test's [`Flags`] of each update.
 pub const FLAGS_COLUMN: &str = "flags";
 
-/// The streaming self-test of the pipeline: the checker, the flags of the update being
-/// built, and the counts for the summary.
+/// The self-test's streaming checker for samples of `kind` (pulse counts: their quanta are the
+/// channels' resolution).
+fn stream_checker(kind: ImuKind) -> StreamChecker {
+    let resolution = match kind {
+        ImuKind::Counts {
+            gyro_quantum: g,
+            accel_quantum: a,
+        } => [g[0], g[1], g[2], a[0], a[1], a[2]],
+        _ => [0.0; 6],
+    };
+    StreamChecker::new(StreamConfig {
+        interval: None,
+        resolution,
+    })
+}
+
+/// Check every sample of `block` (reader thread): `flags[k]` gets the flags of sample `k`, late
+/// flags included; returns the late flags of the previous block's last sample. The reference
+/// interval comes from the first block's first 1000 intervals.
+fn check_block(checker: &mut StreamChecker, block: &ImuBlock, flags: &mut Vec<u32>) -> Flags {
+    if checker.interval().is_none() {
+        if let Some(dt) = median_interval(&block.t[..block.len().min(1001)]) {
+            checker.set_interval(dt);
+        }
+    }
+    flags.clear();
+    flags.resize(block.len(), 0);
+    let mut carry = Flags::NONE;
+    for k in 0..block.len() {
+        let v = checker.push(block.t[k], &block.gyro[k], &block.accel[k]);
+        flags[k] |= v.flags.0;
+        if k > 0 {
+            flags[k - 1] |= v.previous.0;
+        } else {
+            carry = v.previous;
+        }
+    }
+    carry
+}
+
+/// The flags in the navigation stage: those of the update being built, and the counts for
+/// the summary.
 struct FlagStage {
-    checker: StreamChecker,
     /// Flags of the samples since the last row written.
     pending: Flags,
-    /// Whether the previous sample closed a row (then its late flags belong to that row).
-    previous_closed_row: bool,
     /// Samples flagged, by bit, and the file line of the first.
     samples: [u64; 8],
     first_line: [usize; 8],
     flagged_samples: u64,
     flagged_rows: u64,
-    /// Whether the rows carry the flags column (as the last of `OutBlock::extra`).
+    /// Whether the rows carry the flags column.
     column: bool,
+    /// File line of the last sample seen (for the carried late flags).
+    last_line: usize,
 }
 
 impl FlagStage {
-    fn new(kind: ImuKind, column: bool) -> Self {
-        let resolution = match kind {
-            ImuKind::Counts {
-                gyro_quantum: g,
-                accel_quantum: a,
-            } => [g[0], g[1], g[2], a[0], a[1], a[2]],
-            _ => [0.0; 6],
-        };
+    fn new(column: bool) -> Self {
         FlagStage {
-            checker: StreamChecker::new(StreamConfig {
-                interval: None,
-                resolution,
-            }),
             pending: Flags::NONE,
-            previous_closed_row: false,
             samples: [0; 8],
             first_line: [0; 8],
             flagged_samples: 0,
             flagged_rows: 0,
             column,
+            last_line: 0,
         }
     }
 
-    /// The reference interval from a block's first 1000 intervals, once.
-    fn start(&mut self, t: &[f64]) {
-        if self.checker.interval().is_none() {
-            if let Some(dt) = median_interval(&t[..t.len().min(1001)]) {
-                self.checker.set_interval(dt);
-            }
+    /// A new block: the late flags of the previous block's last sample.
+    fn start(&mut self, carry: Flags) {
+        if !carry.is_empty() {
+            // Counted as a sample of its own only if that sample had no flag yet: close
+            // enough for the summary (the flags are exact per row).
+            self.count(carry, self.last_line);
+            self.pending |= carry;
         }
     }
 
@@ -554,42 +594,21 @@ impl FlagStage {
         }
     }
 
-    /// Check the sample `k` of `block`; late flags of the previous sample go on the last row
-    /// of `out` if that sample closed it and it is still there, else on the pending update.
+    /// The sample on file line `line` has `flags`.
     #[inline]
-    fn sample(&mut self, block: &ImuBlock, k: usize, out: &mut OutBlock) {
-        let v = self
-            .checker
-            .push(block.t[k], &block.gyro[k], &block.accel[k]);
-        if !v.previous.is_empty() {
-            let line = if k > 0 {
-                block.rows[k - 1]
-            } else {
-                block.rows[k]
-            };
-            self.count(v.previous, line);
-            match out.extra.last_mut() {
-                Some(last) if self.previous_closed_row && k > 0 && self.column => {
-                    let before = *last as u32;
-                    *last = f64::from(before | v.previous.0);
-                    if before == 0 {
-                        self.flagged_rows += 1;
-                    }
-                }
-                _ => self.pending |= v.previous,
-            }
+    fn sample(&mut self, flags: u32, line: usize) {
+        if flags != 0 {
+            self.count(Flags(flags), line);
+            self.pending |= Flags(flags);
         }
-        self.count(v.flags, block.rows[k]);
-        self.pending |= v.flags;
-        self.previous_closed_row = false;
+        self.last_line = line;
     }
 
     /// A row was written for the samples since the last one: its flags value.
     #[inline]
     fn close_row(&mut self) -> f64 {
         let flags = std::mem::take(&mut self.pending);
-        self.previous_closed_row = true;
-        if !flags.is_empty() {
+        if !flags.is_empty() && self.column {
             self.flagged_rows += 1;
         }
         f64::from(flags.0)
@@ -624,9 +643,9 @@ impl FlagStage {
 impl Stage {
     fn block(&mut self, input: &InBlock, out: &mut OutBlock) -> Result<(), Stop> {
         let block = &input.block;
-        self.checks.start(&block.t);
+        self.checks.start(input.carry);
         for k in 0..block.len() {
-            self.checks.sample(block, k, out);
+            self.checks.sample(input.flags[k], block.rows[k]);
             let t = block.t[k];
             let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
             if t <= self.t0 {
