@@ -166,12 +166,14 @@ pub fn check_record(
         }
     }
     let mut report = Report::default();
-    for (bit, flag) in Flags::ALL.iter().enumerate() {
-        let check = Check::ALL
-            .into_iter()
-            .find(|c| c.flag() == Some(*flag))
-            .expect("every flag has its check");
-        let rows: Vec<usize> = (0..n).filter(|&k| flags[k].contains(*flag)).collect();
+    for check in Check::ALL {
+        let Some(flag) = check.flag() else {
+            continue;
+        };
+        let Some(bit) = Flags::ALL.iter().position(|f| *f == flag) else {
+            continue;
+        };
+        let rows: Vec<usize> = (0..n).filter(|&k| flags[k].contains(flag)).collect();
         if rows.is_empty() {
             continue;
         }
@@ -276,7 +278,10 @@ fn sample_finding(check: Check, rows: &[usize], mask: u8, t: &[f64], dt: Option<
             "a transmission error or an electrical glitch; it enters the navigation as a short \
              kick (a real shock looks the same: check whether the vehicle was hit)",
         ),
-        _ => unreachable!("not a per-sample check"),
+        _ => (
+            format!("{count} samples flagged ({names})"),
+            "see docs/selftest.md",
+        ),
     };
     finding(check, check.severity(), rows, message, hint)
 }
