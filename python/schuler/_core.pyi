@@ -5,6 +5,7 @@ Matrices travel as 9 numbers row-major, quaternions as 4 numbers scalar first.
 """
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -248,3 +249,19 @@ def fine_alignment(
     c_nb0: list[float],
     config: dict[str, object],
 ) -> dict[str, object]: ...
+
+# self-test (crates/schuler-py/src/selftest.rs)
+def known_answer_test() -> list[dict[str, object]]: ...
+def check_imu_arrays(
+    t: _A,
+    gyro: _A,
+    accel: _A,
+    kind: str = "increments",
+    resolution: list[float] | None = None,
+    lat: float | None = None,
+) -> dict[str, Any]: ...
+def check_imu_file(
+    imu_path: str, read: dict[str, object] | None = None, lat: float | None = None
+) -> dict[str, Any]: ...
+def flag_bits() -> list[tuple[int, str]]: ...
+def check_channels() -> list[str]: ...

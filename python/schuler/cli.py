@@ -351,6 +351,18 @@ def _navigate(args: argparse.Namespace) -> int:
         )
     for warning in summary["warnings"]:
         print(f"schuler navigate: warning: {warning}", file=sys.stderr)
+    flags = summary.get("flags", {"samples": 0})
+    if flags["samples"]:
+        found = ", ".join(
+            f"{name} {c['samples']} (first on line {c['first_line']})"
+            for name, c in flags["checks"].items()
+        )
+        print(
+            f"schuler navigate: self-test: {flags['samples']} samples flagged ({found}); "
+            f"{flags['rows']} rows carry them in the flags column (schuler selftest "
+            f"{args.imu} for the report)",
+            file=sys.stderr,
+        )
     if not args.quiet:
         print(
             f"{args.imu}: {summary['format']} {summary['kind']} ({summary['axes']} axes), "
@@ -467,6 +479,23 @@ def _align(args: argparse.Namespace) -> int:
         f"({notes[args.method]})"
     )
     return 0
+
+
+def _selftest(args: argparse.Namespace) -> int:
+    import json
+
+    from . import selftest
+
+    if args.imu is None:
+        kat = selftest.known_answer()
+        report = selftest.Report(findings=[], known_answers=kat)
+    else:
+        report = selftest.check_file(args.imu, args.format, args.axes, lat_deg=args.lat)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print(report.text(rows="line"))
+    return 0 if report.ok else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -822,6 +851,25 @@ def build_parser() -> argparse.ArgumentParser:
     an.add_argument("--plot", metavar="PNG", default=None, help="plot it")
     an.add_argument("-q", "--quiet", action="store_true", help="no progress")
     an.set_defaults(func=_analyze)
+    st = sub.add_parser(
+        "selftest",
+        help="self-test: the software's known answers, and the checks of an IMU file",
+        description="Without IMU: the known-answer test of the software (the core's algorithms "
+        "against published values). With IMU: that, then every check of the data in one pass "
+        "(NaN/inf, time order, gaps, jitter, saturation, stuck channels, spikes, units, degrees, "
+        "gravity and Earth rate at rest, axis convention), each finding with its severity, the "
+        "file lines concerned and a hint. Exits 1 if anything is an error, else 0 (see "
+        "docs/selftest.md).",
+        epilog="Example: schuler selftest out/imu.csv",
+    )
+    st.add_argument("imu", nargs="?", default=None, help="the IMU file (as for schuler navigate)")
+    st.add_argument("--format", choices=["auto", "csv", "psins", "text"], default="auto")
+    st.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
+    st.add_argument(
+        "--lat", type=float, default=None, help="latitude [deg] (default: the file header's)"
+    )
+    st.add_argument("--json", action="store_true", help="the report as JSON")
+    st.set_defaults(func=_selftest)
     return parser
 
 

@@ -16,6 +16,7 @@ mod errors;
 mod navigation;
 mod pipeline;
 mod rotation;
+mod selftest;
 mod sim;
 
 /// The native module.
@@ -32,5 +33,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     navigation::register(m)?;
     pipeline::register(m)?;
     alignment::register(m)?;
+    selftest::register(m)?;
     Ok(())
 }

@@ -6,6 +6,13 @@
 //! write the rows of the completed updates ([`schuler_io::NavWriter`], whole lines only), then
 //! report progress to Python and check for Ctrl-C. Memory is one block, whatever the file's
 //! length. The GIL is released while a block is processed.
+//!
+//! Every sample also goes through the self-test's streaming checker
+//! ([`schuler::init::selftest::StreamChecker`]), on the reader thread (in parallel with the
+//! navigation); the last column of the navigation CSV, `flags`, is the bitwise OR of the
+//! [`Flags`] of the samples of each update (a spike, known one sample late, is on the row of
+//! its own sample, except for the last sample of a block: then on the next row), and the
+//! summary counts them.
 
 use std::path::PathBuf;
 
@@ -14,6 +21,7 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use schuler::init::selftest::{median_interval, Check, Flags, StreamChecker, StreamConfig};
 use schuler::navigation::{
     Guidance, NavState, Navigator, ParameterUnit, RateIncrements, RateModel, Route, Waypoint,
     PARAMETER_COLUMNS, PARAMETER_COUNT, PARAMETER_UNITS,
@@ -198,11 +206,17 @@ pub fn navigate_file<'py>(
         }
     };
     let columns = parameter_columns();
+    // The flags column follows the parameters (`parameters=false` keeps the contract's ten
+    // columns only; the summary still counts the flags).
     let extra: Vec<&str> = if guidance.is_some() {
-        columns.iter().map(String::as_str).collect()
+        let mut extra: Vec<&str> = columns.iter().map(String::as_str).collect();
+        extra.push(FLAGS_COLUMN);
+        extra
     } else {
         Vec::new()
     };
+    let has_flags_column = guidance.is_some();
+    let checker = stream_checker(kind);
     let writer = NavWriter::create(&out_path, &extra).map_err(|e| io_error(py, &e))?;
     let mut stage = Stage {
         navigator,
@@ -214,6 +228,7 @@ pub fn navigate_file<'py>(
         t0: initial.t,
         skipped: 0,
         used: 0,
+        checks: FlagStage::new(has_flags_column),
     };
     let progress = progress.map(Bound::unbind);
     let file_len = reader.file_len();
@@ -223,6 +238,7 @@ pub fn navigate_file<'py>(
     let (outcome, writer) = py.detach(|| {
         run_threads(
             reader,
+            checker,
             writer,
             block_rows.max(1),
             |input: &InBlock, out: &mut OutBlock| stage.block(input, out),
@@ -264,6 +280,7 @@ pub fn navigate_file<'py>(
         skipped,
         used,
         t0,
+        checks,
         ..
     } = stage;
     if used == 0 {
@@ -292,6 +309,7 @@ pub fn navigate_file<'py>(
     summary.set_item("axes", axes.name())?;
     summary.set_item("kind", kind_name(kind))?;
     summary.set_item("warnings", PyList::new(py, warnings)?)?;
+    summary.set_item("flags", checks.summary(py)?)?;
     summary.set_item(
         "final_state",
         crate::navigation::state_to_array(&navigator.state()).to_vec(),
@@ -352,6 +370,10 @@ enum Stop {
 /// A block of samples from the reader thread, with what the reader knew after it.
 struct InBlock {
     block: ImuBlock,
+    /// The self-test's flags of each sample of `block` (late flags on their own sample).
+    flags: Vec<u32>,
+    /// Late flags of the previous block's last sample (known at this block's first).
+    carry: Flags,
     warnings: Vec<schuler_io::Warning>,
     rows_read: usize,
     bytes_read: u64,
@@ -376,6 +398,7 @@ const IN_FLIGHT: usize = 3;
 /// order: the rows navigated before it are written before the writer is returned.
 fn run_threads(
     mut reader: ImuReader,
+    mut checker: StreamChecker,
     mut writer: NavWriter<std::fs::File>,
     block_rows: usize,
     mut navigate: impl FnMut(&InBlock, &mut OutBlock) -> Result<(), Stop>,
@@ -383,23 +406,26 @@ fn run_threads(
 ) -> (Result<(), Stop>, Option<NavWriter<std::fs::File>>) {
     use std::sync::mpsc::sync_channel;
     let (full_tx, full_rx) = sync_channel::<InBlock>(IN_FLIGHT);
-    let (free_tx, free_rx) = sync_channel::<ImuBlock>(IN_FLIGHT);
+    let (free_tx, free_rx) = sync_channel::<(ImuBlock, Vec<u32>)>(IN_FLIGHT);
     let (out_tx, out_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
     let (spent_tx, spent_rx) = sync_channel::<OutBlock>(IN_FLIGHT);
     for _ in 0..IN_FLIGHT {
-        let _ = free_tx.send(ImuBlock::default());
+        let _ = free_tx.send((ImuBlock::default(), Vec::new()));
         let _ = spent_tx.send(OutBlock::default());
     }
     std::thread::scope(|scope| {
         scope.spawn(move || {
-            while let Ok(mut block) = free_rx.recv() {
+            while let Ok((mut block, mut flags)) = free_rx.recv() {
                 let (n, error) = match reader.read_block(&mut block, block_rows) {
                     Ok(n) => (n, None),
                     Err(e) => (block.len(), Some(e)),
                 };
                 let last = n == 0 || error.is_some();
+                let carry = check_block(&mut checker, &block, &mut flags);
                 let input = InBlock {
                     block,
+                    flags,
+                    carry,
                     warnings: reader.take_warnings(),
                     rows_read: reader.rows_read(),
                     bytes_read: reader.bytes_read(),
@@ -439,7 +465,7 @@ fn run_threads(
                 break;
             }
             input.block.clear();
-            let _ = free_tx.send(input.block);
+            let _ = free_tx.send((input.block, input.flags));
             if end {
                 break;
             }
@@ -468,12 +494,158 @@ struct Stage {
     t0: f64,
     skipped: usize,
     used: usize,
+    checks: FlagStage,
+}
+
+/// The name of the navigation CSV's last column: the self-test's [`Flags`] of each update.
+pub const FLAGS_COLUMN: &str = "flags";
+
+/// The self-test's streaming checker for samples of `kind` (pulse counts: their quanta are the
+/// channels' resolution).
+fn stream_checker(kind: ImuKind) -> StreamChecker {
+    let resolution = match kind {
+        ImuKind::Counts {
+            gyro_quantum: g,
+            accel_quantum: a,
+        } => [g[0], g[1], g[2], a[0], a[1], a[2]],
+        _ => [0.0; 6],
+    };
+    StreamChecker::new(StreamConfig {
+        interval: None,
+        resolution,
+    })
+}
+
+/// Check every sample of `block` (reader thread): `flags[k]` gets the flags of sample `k`, late
+/// flags included; returns the late flags of the previous block's last sample. The reference
+/// interval comes from the first block's first 1000 intervals.
+fn check_block(checker: &mut StreamChecker, block: &ImuBlock, flags: &mut Vec<u32>) -> Flags {
+    if checker.interval().is_none() {
+        if let Some(dt) = median_interval(&block.t[..block.len().min(1001)]) {
+            checker.set_interval(dt);
+        }
+    }
+    flags.clear();
+    flags.resize(block.len(), 0);
+    let mut carry = Flags::NONE;
+    for k in 0..block.len() {
+        let v = checker.push(block.t[k], &block.gyro[k], &block.accel[k]);
+        flags[k] |= v.flags.0;
+        if k > 0 {
+            flags[k - 1] |= v.previous.0;
+        } else {
+            carry = v.previous;
+        }
+    }
+    carry
+}
+
+/// The flags in the navigation stage: those of the update being built, and the counts for
+/// the summary.
+struct FlagStage {
+    /// Flags of the samples since the last row written.
+    pending: Flags,
+    /// Samples flagged, by bit, and the file line of the first.
+    samples: [u64; 8],
+    first_line: [usize; 8],
+    flagged_samples: u64,
+    flagged_rows: u64,
+    /// Whether the rows carry the flags column.
+    column: bool,
+    /// File line of the last sample seen (for the carried late flags).
+    last_line: usize,
+}
+
+impl FlagStage {
+    fn new(column: bool) -> Self {
+        FlagStage {
+            pending: Flags::NONE,
+            samples: [0; 8],
+            first_line: [0; 8],
+            flagged_samples: 0,
+            flagged_rows: 0,
+            column,
+            last_line: 0,
+        }
+    }
+
+    /// A new block: the late flags of the previous block's last sample.
+    fn start(&mut self, carry: Flags) {
+        if !carry.is_empty() {
+            // Counted as a sample of its own only if that sample had no flag yet: close
+            // enough for the summary (the flags are exact per row).
+            self.count(carry, self.last_line);
+            self.pending |= carry;
+        }
+    }
+
+    fn count(&mut self, flags: Flags, line: usize) {
+        if flags.is_empty() {
+            return;
+        }
+        self.flagged_samples += 1;
+        for (bit, f) in Flags::ALL.iter().enumerate() {
+            if flags.contains(*f) {
+                if self.samples[bit] == 0 {
+                    self.first_line[bit] = line;
+                }
+                self.samples[bit] += 1;
+            }
+        }
+    }
+
+    /// The sample on file line `line` has `flags`.
+    #[inline]
+    fn sample(&mut self, flags: u32, line: usize) {
+        if flags != 0 {
+            self.count(Flags(flags), line);
+            self.pending |= Flags(flags);
+        }
+        self.last_line = line;
+    }
+
+    /// A row was written for the samples since the last one: its flags value.
+    #[inline]
+    fn close_row(&mut self) -> f64 {
+        let flags = std::mem::take(&mut self.pending);
+        if !flags.is_empty() && self.column {
+            self.flagged_rows += 1;
+        }
+        f64::from(flags.0)
+    }
+
+    /// `{"samples": flagged samples, "rows": flagged rows, "checks": {name: {"samples",
+    /// "first_line"}}}`.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("samples", self.flagged_samples)?;
+        d.set_item("rows", self.flagged_rows)?;
+        let checks = PyDict::new(py);
+        for (bit, f) in Flags::ALL.iter().enumerate() {
+            if self.samples[bit] == 0 {
+                continue;
+            }
+            let name = Check::ALL
+                .into_iter()
+                .find(|c| c.flag() == Some(*f))
+                .map_or("?", |c| c.name());
+            let c = PyDict::new(py);
+            c.set_item("samples", self.samples[bit])?;
+            c.set_item("first_line", self.first_line[bit])?;
+            c.set_item("bit", f.0)?;
+            checks.set_item(name, c)?;
+        }
+        d.set_item("checks", checks)?;
+        Ok(d)
+    }
 }
 
 impl Stage {
     fn block(&mut self, input: &InBlock, out: &mut OutBlock) -> Result<(), Stop> {
         let block = &input.block;
+        self.checks.start(input.carry);
         for k in 0..block.len() {
+            self.checks.sample(input.flags[k], block.rows[k]);
             let t = block.t[k];
             let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
             if t <= self.t0 {
@@ -512,6 +684,9 @@ impl Stage {
                             .parameters(&state, self.navigator.last_update_means())
                             .map_err(|e| Stop::Nav(e, block.rows[k]))?;
                         out.extra.extend_from_slice(&csv_units(p.row()));
+                        out.extra.push(self.checks.close_row());
+                    } else {
+                        self.checks.close_row();
                     }
                     out.rows.push(nav_row(&state));
                 }
@@ -538,7 +713,7 @@ fn nav_error(py: Python<'_>, e: &schuler::Error, path: &std::path::Path, row: us
     new
 }
 
-fn kind_name(kind: ImuKind) -> &'static str {
+pub(crate) fn kind_name(kind: ImuKind) -> &'static str {
     match kind {
         ImuKind::Increments => "increments",
         ImuKind::Rates => "rates",
@@ -580,7 +755,7 @@ fn rate_model(read: Option<&Bound<'_, PyDict>>) -> PyResult<RateModel> {
     }
 }
 
-fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
+pub(crate) fn read_options(read: Option<&Bound<'_, PyDict>>) -> PyResult<ReadOptions> {
     let mut options = ReadOptions::default();
     let Some(d) = read else {
         return Ok(options);

@@ -5,10 +5,13 @@
 //!   the double-vector solution) and the theoretical limits constant sensor errors set on it.
 //! * [`inertial_frame`]: coarse alignment on a swaying or moored base in inertially fixed frames.
 //! * [`fine`]: Kalman-filter fine alignment with zero-velocity measurements.
+//! * [`selftest`]: the start-up self-test: a known-answer test of the software and the checks
+//!   of the inertial data stream (per sample, for the navigators, and over a whole record).
 
 pub mod coarse;
 pub mod fine;
 pub mod inertial_frame;
+pub mod selftest;
 
 pub use coarse::{
     coarse_alignment, coarse_alignment_limits, CoarseAlignment, MIN_HORIZONTAL_EARTH_RATE,
