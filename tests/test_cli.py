@@ -28,6 +28,16 @@ def test_demo_prints_the_worked_example(tmp_path):
     png = tmp_path / "out" / "demo" / "navigation-errors.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "out" / "demo" / "nav.csv").stat().st_size > 1_000_000
+    # The start-up: the self-test passes and finds nothing in clean data, and the fine
+    # alignment on the first minute at rest is within three of its own sigmas of the truth.
+    assert (
+        "8 of 8 known answers pass" in result.stdout and "0 errors and 0 warnings" in result.stdout
+    )
+    line = next(ln for ln in result.stdout.splitlines() if ln.startswith("Fine alignment"))
+    errors = [float(x) for x in line.split("roll ")[1].split(" arcsec")[0].replace("pitch ", "")
+              .replace("heading ", "").split(", ")]  # fmt: skip
+    sigmas = [float(x) for x in line.split("one-sigma ")[1].split(")")[0].split(", ")]
+    assert all(abs(e) < 3 * s for e, s in zip(errors, sigmas, strict=True)), line
     assert "C_n^b (seed eq 6)" in result.stdout
     # Normal gravity at the equator, printed by the demo, is the published value.
     assert "9.780325336" in result.stdout

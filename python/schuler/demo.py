@@ -238,7 +238,70 @@ def navigation_run(out_dir: Path = DEMO_DIR, plot: bool = True) -> dict[str, flo
         path = out_dir / "navigation-errors.png"
         _plot_errors(nav.t, d_n, d_e, d_h, d_v, d_att, path)
         print(f"plot: {path}")
+    worst.update(startup_run(imu, truth_csv, baro, config, out_dir))
     return worst
+
+
+def startup_run(
+    imu: Path, truth_csv: Path, baro: np.ndarray, config: object, out_dir: Path
+) -> dict[str, float]:
+    """The start-up of the seed's basic algorithm (系统的启动和自检测, 初始对准) on the same
+    files: the self-test (the software's known answers and the data checks), then a Kalman fine
+    alignment on the first minute, when the aircraft stands on the apron, and the navigation of
+    the rest from there instead of from the exact initial state."""
+    from . import selftest, startup
+    from .files import read_navigation_csv
+    from .simulate import grade_model
+
+    report = selftest.check_file(imu, lat_deg=FLIGHT["initial"]["lat_deg"])
+    passed = sum(1 for k in report.known_answers if k["passed"])
+    print(
+        f"\nStart-up: self-test {passed} of {len(report.known_answers)} known answers pass; "
+        f"the data checks of imu.csv find {len(report.errors)} errors and "
+        f"{len(report.warnings)} warnings (schuler selftest {imu})."
+    )
+    i = FLIGHT["initial"]
+    lat, lon = np.radians(i["lat_deg"]), np.radians(i["lon_deg"])
+    # The filter's noise densities and bias priors: the grade's (a user's data sheet).
+    model = grade_model("navigation")
+    noise = {
+        "arw": model["gyro"]["noise_density"][0],
+        "vrw": model["accel"]["noise_density"][0],
+        "gyro_bias_sigma": model["gyro"]["bias"][0],
+        "accel_bias_sigma": model["accel"]["bias"][0],
+    }
+    state, alignment = startup.align_first(imu, 60.0, lat, lon, i["h"], method="fine", **noise)
+    truth = read_navigation_csv(truth_csv)
+    k = int(np.argmin(np.abs(truth.t - alignment.t1)))
+    d = alignment.as_dict()
+    errors = [
+        3600 * np.degrees(alignment.roll - truth.roll[k]),
+        3600 * np.degrees(alignment.pitch - truth.pitch[k]),
+        3600 * np.degrees(np.angle(np.exp(1j * (alignment.heading - truth.heading[k])))),
+    ]
+    print(
+        f"Fine alignment on the first {alignment.t1:.0f} s (at rest): roll {errors[0]:+.1f}, pitch "
+        f"{errors[1]:+.1f}, heading {errors[2]:+.1f} arcsec from the truth (one-sigma "
+        f"{3600 * d['roll_sigma_deg']:.1f}, {3600 * d['pitch_sigma_deg']:.1f}, "
+        f"{3600 * d['heading_sigma_deg']:.1f});\nthe tilts absorb the accelerometer biases and "
+        "misalignment (they are what levelling cannot tell from a tilt)."
+    )
+    nav_csv = out_dir / "nav-aligned.csv"
+    navigation.navigate_file(imu, nav_csv, state, config, altitude=(baro[:, 0], baro[:, 1]))
+    nav = read_navigation_csv(nav_csv)
+    k = np.searchsorted(truth.t, nav.t)
+    r_m, r_n = earth.radii(truth.lat[k])
+    d_n = (nav.lat - truth.lat[k]) * (r_m + truth.h[k])
+    d_e = (nav.lon - truth.lon[k]) * (r_n + truth.h[k]) * np.cos(truth.lat[k])
+    horizontal = float(np.hypot(d_n, d_e).max())
+    print(
+        f"Navigated from the alignment (as schuler navigate --align-first 60 --align-method fine, "
+        f"with the grade's noise and bias priors): "
+        f"largest horizontal error {horizontal:.2f} m\n(from the exact initial state above: the "
+        "misalignment's Schuler oscillation; after an alignment its tilt is cancelled and the "
+        "heading uncertainty remains)."
+    )
+    return {"aligned_horizontal_m": horizontal, "alignment_heading_arcsec": abs(errors[2])}
 
 
 def _plot_errors(t, d_n, d_e, d_h, d_v, d_att, path: Path) -> None:

@@ -67,10 +67,12 @@ def align_first(
     calibration: Calibration | None = None,
     format: str = "auto",
     axes: str | None = None,
+    **options: float,
 ) -> tuple[FloatArray, align.Alignment]:
     """Align on the first ``seconds`` of ``imu`` at ``lat``, ``lon`` [rad], ``h`` [m]: the
     navigator's initial state (11 numbers: at the window's last sample, at rest, the aligned
-    attitude) and the :class:`schuler.align.Alignment` it came from."""
+    attitude) and the :class:`schuler.align.Alignment` it came from. ``options`` go to the
+    method (e.g. ``arw``, ``vrw`` of :func:`schuler.align.fine`)."""
     aligners = _methods()
     if method not in aligners:
         raise ValueError(f"method: {method!r} is not one of {', '.join(aligners)}")
@@ -85,7 +87,7 @@ def align_first(
             "needs at least 10"
         )
     gyro, accel = compensated(t, data["gyro"], data["accel"], calibration, increments)
-    result = aligners[method](t, gyro, accel, lat, h, increments=increments)
+    result = aligners[method](t, gyro, accel, lat, h, increments=increments, **options)
     state = state_from_angles(
         result.t1, lat, lon, h, (0.0, 0.0, 0.0), result.roll, result.pitch, result.heading
     )
