@@ -41,7 +41,8 @@ const CONFIG_KEYS: [&str; 11] = [
 ];
 
 /// Keys of the calibration dict (the fields of [`Calibration`]).
-const CALIBRATION_KEYS: [&str; 8] = [
+const CALIBRATION_KEYS: [&str; 9] = [
+    "gyro_g_sensitivity",
     "gyro_bias",
     "accel_bias",
     "gyro_scale_factor_error",
@@ -179,6 +180,7 @@ pub fn compensation_from_dict(
         accel_misalignment: get_mat3(d, "accel_misalignment")?.unwrap_or_default(),
         gyro_quantum: get_vec3(d, "gyro_quantum")?,
         accel_quantum: get_vec3(d, "accel_quantum")?,
+        gyro_g_sensitivity: get_mat3(d, "gyro_g_sensitivity")?.unwrap_or_default(),
     };
     Compensation::new(&calibration).map_err(|e| to_py(py, &e))
 }

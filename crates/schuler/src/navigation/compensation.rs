@@ -20,6 +20,19 @@
 //! computed once. The misalignment transform is seed eq 19 itself; its forward counterpart
 //! `f̃^a = [I + (ΔC_a^b)^T] f^b` (seed eq 17) agrees with its exact inverse
 //! `[I - ΔC^T]^{-1}` to second order in the angles.
+//!
+//! **g-sensitive drift** (Groves 2013, *Principles of GNSS, Inertial, and Multisensor
+//! Integrated Navigation Systems*, 2nd ed., §4.4.4): a gyro whose drift grows with the specific
+//! force adds `G f` to the rate it senses, `G` \[rad/s per m/s^2\] in instrument axes, so over
+//! a sample it adds `G Δv` to the instrument-axis increment, inside the scale factor:
+//! `Δθ̃ = (I + K_g)(Δθ^g + G Δv + ε Δt)` (the simulator's model, [`crate::sim::sensors`]).
+//! The compensation removes it with the compensated velocity increment `Δv^b` (the true one
+//! to the accuracy of the accelerometer compensation) before the misalignment step:
+//!
+//! `Δθ^b = [I - (ΔC_g^b)^T] ((I + K_g)^{-1} Δθ̃ - ε Δt - G Δv^b)`,
+//!
+//! evaluated as `A Δθ̃ - b Δt - G' Δv^b` with `G' = [I - ΔC^T] G` computed once; a zero `G`
+//! costs nothing.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -27,6 +40,10 @@ use crate::error::{check_all_finite, Error, Result};
 
 /// The largest scale-factor error `|k|` accepted (0.5; calibrated values are ppm-sized).
 pub const MAX_SCALE_FACTOR_ERROR: f64 = 0.5;
+
+/// The largest g-sensitivity element `|G_ij|` accepted \[rad/s per m/s^2\] (1e-3, about
+/// 2000 deg/h per g: the compensation is first order in `G`).
+pub const MAX_G_SENSITIVITY: f64 = 1e-3;
 
 /// The largest misalignment element `|ΔC_ij|` accepted \[rad\] (0.1): seed eq 17-19 are
 /// small-angle relations.
@@ -55,6 +72,9 @@ pub struct Calibration {
     /// The stored accelerometer scale factors `q_ac` \[(m/s)/count\] per axis; `None` if the
     /// IMU delivers increments.
     pub accel_quantum: Option<Vector3<f64>>,
+    /// g-sensitive gyro drift `G` \[rad/s per m/s^2\], instrument axes (module docs; Groves
+    /// 2013 §4.4.4): gyro `i` drifts by `Σ_j G_ij f_j`.
+    pub gyro_g_sensitivity: Matrix3<f64>,
 }
 
 /// One triad's compensation, `x^b = A x̃ - b Δt`.
@@ -99,6 +119,8 @@ pub struct Compensation {
     calibration: Calibration,
     gyro: Triad,
     accel: Triad,
+    /// `G' = [I - ΔC_g^T] G` when `G` is not zero.
+    g_sensitivity: Option<Matrix3<f64>>,
 }
 
 impl Default for Compensation {
@@ -116,6 +138,7 @@ impl Compensation {
             calibration: zero,
             gyro: Triad::new(&Vector3::zeros(), &Vector3::zeros(), &Matrix3::zeros()),
             accel: Triad::new(&Vector3::zeros(), &Vector3::zeros(), &Matrix3::zeros()),
+            g_sensitivity: None,
         }
     }
 
@@ -152,7 +175,12 @@ impl Compensation {
         check_misalignment("accel_misalignment", &c.accel_misalignment)?;
         check_quantum("gyro_quantum", &c.gyro_quantum)?;
         check_quantum("accel_quantum", &c.accel_quantum)?;
+        check_g_sensitivity(&c.gyro_g_sensitivity)?;
+        let g_sensitivity = (c.gyro_g_sensitivity != Matrix3::zeros()).then(|| {
+            (Matrix3::identity() - c.gyro_misalignment.transpose()) * c.gyro_g_sensitivity
+        });
         Ok(Compensation {
+            g_sensitivity,
             calibration: *c,
             gyro: Triad::new(
                 &c.gyro_bias,
@@ -174,14 +202,15 @@ impl Compensation {
 
     /// Whether it changes nothing (a perfect IMU).
     pub fn is_identity(&self) -> bool {
-        self.gyro.identity && self.accel.identity
+        self.gyro.identity && self.accel.identity && self.g_sensitivity.is_none()
     }
 
     /// The compensated body-frame increments `(Δθ^b, Δv^b)` \[rad, m/s\] of the computed
     /// increments `dtheta` \[rad\] and `dv` \[m/s\] (counts times the stored scale factors)
     /// over a sample of length `dt` \[s\]:
-    /// `Δθ^b = [I - (ΔC_g^b)^T] ((I + K_g)^{-1} Δθ̃ - ε dt)` and likewise for `Δv` (module
-    /// docs; seed eq 19-21). Not checked: non-finite in gives non-finite out.
+    /// `Δθ^b = [I - (ΔC_g^b)^T] ((I + K_g)^{-1} Δθ̃ - ε dt - G Δv^b)` with `Δv^b` the
+    /// compensated velocity increment, and `Δv^b = [I - (ΔC_a^b)^T] ((I + K_a)^{-1} Δṽ - ∇ dt)`
+    /// (module docs; seed eq 19-21). Not checked: non-finite in gives non-finite out.
     #[inline]
     pub fn apply(
         &self,
@@ -189,7 +218,12 @@ impl Compensation {
         dv: &Vector3<f64>,
         dt: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        (self.gyro.apply(dtheta, dt), self.accel.apply(dv, dt))
+        let dv_b = self.accel.apply(dv, dt);
+        let dtheta_b = self.gyro.apply(dtheta, dt);
+        match &self.g_sensitivity {
+            None => (dtheta_b, dv_b),
+            Some(g) => (dtheta_b - g * dv_b, dv_b),
+        }
     }
 
     /// The computed increments of pulse counts, `q_gc N_g` and `q_ac N_a` per axis (seed
@@ -256,6 +290,21 @@ fn check_misalignment(arg: &'static str, c: &Matrix3<f64>) -> Result<()> {
     } else {
         Ok(())
     }
+}
+
+fn check_g_sensitivity(g: &Matrix3<f64>) -> Result<()> {
+    check_all_finite("gyro_g_sensitivity", g.iter())?;
+    if g.amax() > MAX_G_SENSITIVITY {
+        return Err(Error::invalid(
+            "gyro_g_sensitivity",
+            format!(
+                "element {} rad/s per m/s^2 is not small (at most {MAX_G_SENSITIVITY}; 1 deg/h \
+                 per g is 4.9e-7)",
+                g.amax()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_quantum(arg: &'static str, q: &Option<Vector3<f64>>) -> Result<()> {

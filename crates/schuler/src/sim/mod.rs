@@ -7,6 +7,8 @@
 //! * [`from_truth`]: a smooth interpolant through a sampled trajectory and its increments;
 //! * [`sensors`]: the instrument error model of the seed (bias and drift, noise, scale factor,
 //!   misalignment, g-sensitivity, size effect, quantisation, pulses, jitter, drop-outs);
+//! * [`table`]: the IMU on a test table fixed to the Earth (static positions and constant-rate
+//!   rotations) and its exact increments, for instrument calibration;
 //! * [`aiding`]: barometric altitude and electrostatic-gyro readouts;
 //! * [`ExactSample`] and [`TruthState`]: the records that pass between them.
 
@@ -17,6 +19,7 @@ pub mod pulses;
 pub mod aiding;
 pub mod from_truth;
 pub mod sensors;
+pub mod table;
 pub mod trajectory;
 
 pub use coning::ConingMotion;
