@@ -5,6 +5,7 @@ Matrices travel as 9 numbers row-major, quaternions as 4 numbers scalar first.
 """
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -127,6 +128,25 @@ def from_truth_simulation(
     baro: list[float] | None = None,
     esg: tuple[list[float], list[float], float, float, int] | None = None,
 ) -> tuple[list[float], list[float], dict[str, _A]]: ...
+
+# calibration (test table)
+def table_simulation(
+    site: list[float],
+    steps: list[tuple[str, list[float], float, float]],
+    rate_hz: float,
+    errors: dict[str, object] | None = None,
+) -> tuple[list[float], dict[str, _A]]: ...
+def calibrate_table(
+    site: list[float],
+    steps: list[tuple[str, list[float], float, float]],
+    t: _A,
+    dtheta: _A,
+    dv: _A,
+    settle: float = 1.0,
+    start_time: float = 0.0,
+    g_sensitivity: bool = False,
+    noise: list[float] | None = None,
+) -> dict[str, Any]: ...
 
 # navigation
 def navigate_ned(

@@ -607,6 +607,10 @@ def build_parser() -> argparse.ArgumentParser:
     al2.add_argument("--axes", default=None, help="the file's body axes (default: the format's)")
     al2.add_argument("--json", action="store_true", help="one JSON object (degrees)")
     al2.set_defaults(func=_align)
+
+    from ._calibrate_cli import add_parsers as add_calibration_parsers
+
+    add_calibration_parsers(sub)  # simulate-table, calibrate
     return parser
 
 

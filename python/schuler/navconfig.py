@@ -42,6 +42,8 @@ override it)::
     accel_scale_factor_ppm = [50.0, 50.0, 50.0]
     gyro_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]   # dC of seed eq 19
     accel_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]  # (or *_misalignment, rad)
+    gyro_g_sensitivity_dph_per_g = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]    # G, deg/h per g
+                                                 # (or gyro_g_sensitivity, rad/s per m/s^2)
 
     [guidance]
     capture_radius = 500.0   # m: a waypoint is passed within this distance, or abeam
@@ -73,6 +75,8 @@ ARCSEC = DEG / 3600.0
 DEG_PER_H = DEG / 3600.0
 MICRO_G = 9.80665e-6
 PPM = 1e-6
+DEG_PER_H_PER_G = DEG_PER_H / 9.80665
+"""deg/h per g (g = 9.80665 m/s^2) in rad/s per m/s^2."""
 
 INITIAL_FIELDS = ("t", "lat_deg", "lon_deg", "h", "v_ned", "roll_deg", "pitch_deg", "heading_deg")
 
@@ -241,6 +245,8 @@ _CALIBRATION = {
     "gyro_quantum": ("gyro_quantum", 1.0, "vector"),
     "gyro_quantum_arcsec": ("gyro_quantum", ARCSEC, "vector"),
     "accel_quantum": ("accel_quantum", 1.0, "vector"),
+    "gyro_g_sensitivity": ("gyro_g_sensitivity", 1.0, "matrix"),
+    "gyro_g_sensitivity_dph_per_g": ("gyro_g_sensitivity", DEG_PER_H_PER_G, "matrix"),
 }
 
 

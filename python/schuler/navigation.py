@@ -90,7 +90,7 @@ class Calibration:
 
     The model is seed eq 17-21: the computed increment is ``(I + K)(x^a + bias dt)`` with the
     instrument-axis increment ``x^a = [I + dC^T] x^b``; the compensation is
-    ``x^b = [I - dC^T]((I + K)^-1 x~ - bias dt)``. ``*_misalignment`` is ``dC`` of seed
+    ``x^b = [I - dC^T]((I + K)^-1 x~ - bias dt)`` (gyros: ``- G dv^b`` inside the bracket). ``*_misalignment`` is ``dC`` of seed
     eq 17-19 (the simulator's ``misalignment`` ``M`` is ``dC^T``). ``*_quantum`` are the stored
     scale factors [rad or m/s per count] that turn pulse counts into increments.
     """
@@ -103,6 +103,9 @@ class Calibration:
     accel_misalignment: Matrix = ZERO_MATRIX
     gyro_quantum: Vector | None = None
     accel_quantum: Vector | None = None
+    gyro_g_sensitivity: Matrix = ZERO_MATRIX
+    """g-sensitive gyro drift ``G`` [rad/s per m/s^2], instrument axes: removed as
+    ``G dv^b`` with the compensated velocity increment, inside the misalignment step."""
 
     def to_core(self) -> dict[str, Any]:
         """The dict the native module takes."""

@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod attitude;
+mod calibration;
 mod convert;
 mod earth;
 mod errors;
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     navigation::register(m)?;
     pipeline::register(m)?;
+    calibration::register(m)?;
     Ok(())
 }

@@ -165,9 +165,10 @@ impl ProfileSimulation {
 }
 
 /// The columns of one block of samples.
+/// Columns of simulated samples (also the test table's, [`crate::calibration`]).
 #[derive(Default)]
-struct Block {
-    t: Vec<f64>,
+pub(crate) struct Block {
+    pub(crate) t: Vec<f64>,
     dtheta: Vec<f64>,
     dv: Vec<f64>,
     omega: Vec<f64>,
@@ -186,7 +187,7 @@ struct Block {
 }
 
 impl Block {
-    fn with_capacity(n: usize, with_sensors: bool) -> Self {
+    pub(crate) fn with_capacity(n: usize, with_sensors: bool) -> Self {
         let m = if with_sensors { n } else { 0 };
         Block {
             t: Vec::with_capacity(n),
@@ -219,7 +220,7 @@ impl Block {
         }
     }
 
-    fn push(
+    pub(crate) fn push(
         &mut self,
         sample: &ExactSample,
         state: &TruthState,
@@ -261,7 +262,7 @@ impl Block {
         }
     }
 
-    fn into_dict(self, py: Python<'_>, n: usize) -> PyResult<Bound<'_, PyDict>> {
+    pub(crate) fn into_dict(self, py: Python<'_>, n: usize) -> PyResult<Bound<'_, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("t", PyArray1::from_vec(py, self.t))?;
         d.set_item("dtheta", array2(py, n, 3, self.dtheta)?)?;
@@ -477,7 +478,7 @@ const MODEL_KEYS: [&str; 7] = [
 ];
 
 /// A sensor error model from its dict form (SI units; missing fields are zero).
-fn model_from_dict(d: &Bound<'_, PyDict>) -> PyResult<ImuErrorModel> {
+pub(crate) fn model_from_dict(d: &Bound<'_, PyDict>) -> PyResult<ImuErrorModel> {
     let py = d.py();
     unknown_keys(py, "errors", d, &MODEL_KEYS)?;
     let mut m = ImuErrorModel::ideal();

@@ -91,9 +91,8 @@ fn rate_table() -> TablePlan {
 }
 
 fn deterministic_errors(g_sensitivity: bool) -> ImuErrorModel {
-    let mis = |a: [f64; 6]| {
-        Matrix3::new(0.0, a[0], a[1], a[2], 0.0, a[3], a[4], a[5], 0.0) * ARCSEC
-    };
+    let mis =
+        |a: [f64; 6]| Matrix3::new(0.0, a[0], a[1], a[2], 0.0, a[3], a[4], a[5], 0.0) * ARCSEC;
     ImuErrorModel {
         gyro: TriadErrors {
             bias: Vector3::new(0.01, -0.008, 0.006) * DEG_PER_HOUR,
@@ -140,7 +139,11 @@ fn measure(plan: &TablePlan, model: &ImuErrorModel, rate_hz: f64) -> Data {
 }
 
 /// `(estimate - truth)/sigma` of every estimated parameter (off-diagonal misalignments).
-fn normalised_errors(est: &CalibrationEstimate, truth: &Calibration, g: bool) -> Vec<(String, f64)> {
+fn normalised_errors(
+    est: &CalibrationEstimate,
+    truth: &Calibration,
+    g: bool,
+) -> Vec<(String, f64)> {
     let c = &est.calibration;
     let s = &est.sigma;
     let mut out = Vec::new();
@@ -150,7 +153,12 @@ fn normalised_errors(est: &CalibrationEstimate, truth: &Calibration, g: bool) ->
         }
     };
     vec("gyro_bias", &c.gyro_bias, &truth.gyro_bias, &s.gyro_bias);
-    vec("accel_bias", &c.accel_bias, &truth.accel_bias, &s.accel_bias);
+    vec(
+        "accel_bias",
+        &c.accel_bias,
+        &truth.accel_bias,
+        &s.accel_bias,
+    );
     vec(
         "gyro_sf",
         &c.gyro_scale_factor_error,
@@ -167,7 +175,10 @@ fn normalised_errors(est: &CalibrationEstimate, truth: &Calibration, g: bool) ->
         for i in 0..3 {
             for j in 0..3 {
                 if i != j {
-                    out.push((format!("{name}[{i},{j}]"), (e[(i, j)] - t[(i, j)]) / sd[(i, j)]));
+                    out.push((
+                        format!("{name}[{i},{j}]"),
+                        (e[(i, j)] - t[(i, j)]) / sd[(i, j)],
+                    ));
                 }
             }
         }
@@ -267,8 +278,14 @@ fn whole_revolutions_about_the_vertical_leave_the_rotation_angle_and_the_vertica
         let (w_end, f_end) = table.integrals(0.0, t_end);
         let sum_w = neumaier(samples.iter().map(|s| s.delta_theta_b));
         let sum_f = neumaier(samples.iter().map(|s| s.delta_v_b));
-        assert!((sum_w - w_end).amax() < 4e-15 * w_end.norm(), "{sum_w:?} {w_end:?}");
-        assert!((sum_f - f_end).amax() < 4e-15 * f_end.norm(), "{sum_f:?} {f_end:?}");
+        assert!(
+            (sum_w - w_end).amax() < 4e-15 * w_end.norm(),
+            "{sum_w:?} {w_end:?}"
+        );
+        assert!(
+            (sum_f - f_end).amax() < 4e-15 * f_end.norm(),
+            "{sum_f:?} {f_end:?}"
+        );
     }
 }
 
@@ -306,8 +323,18 @@ fn noise_free_data_give_the_injected_errors_to_rounding() {
             assert!((a - b).abs() < tol, "{what}: {a:e} vs {b:e}")
         };
         for i in 0..3 {
-            near(c.gyro_bias[i], truth.gyro_bias[i], 1e-14, "gyro bias [rad/s]");
-            near(c.accel_bias[i], truth.accel_bias[i], 1e-11, "accel bias [m/s^2]");
+            near(
+                c.gyro_bias[i],
+                truth.gyro_bias[i],
+                1e-14,
+                "gyro bias [rad/s]",
+            );
+            near(
+                c.accel_bias[i],
+                truth.accel_bias[i],
+                1e-11,
+                "accel bias [m/s^2]",
+            );
             near(
                 c.gyro_scale_factor_error[i],
                 truth.gyro_scale_factor_error[i],
@@ -344,7 +371,7 @@ fn noise_free_data_give_the_injected_errors_to_rounding() {
         // First order, the decomposition is the simulator's K, M^T, b and G.
         let m = model.gyro.misalignment.transpose();
         assert!((truth.gyro_misalignment - m).amax() < 1e-3 * m.amax()); // O(M^2)
-        // Compensating the measured increments with the estimate gives the exact ones.
+                                                                         // Compensating the measured increments with the estimate gives the exact ones.
         let comp = Compensation::new(c).unwrap();
         let (exact, _) = simulate_table(&plan, 100.0, &ImuErrorModel::ideal()).unwrap();
         let worst = exact
@@ -414,8 +441,30 @@ fn navigation_grade_data_are_recovered_within_the_reported_sigmas() {
                     est.accel.chi2_per_dof.as_slice(),
                 );
             }
+            // The pooled white-noise density and the resolution behind the weights are the
+            // injected ones (0.001 deg/sqrt(h), 10 ug/sqrt(Hz); quanta 1e-7 rad, 1e-6 g s).
+            if matches!(noise, NoiseModel::Estimated) {
+                let (n_g, n_a) = (0.001 * DEG / 60.0, 10.0 * MICRO_G);
+                for i in 0..3 {
+                    let (eg, ea) = (est.gyro.noise_density[i], est.accel.noise_density[i]);
+                    assert!(
+                        (eg / n_g - 1.0).abs() < 0.2,
+                        "gyro density {eg:e} vs {n_g:e}"
+                    );
+                    assert!(
+                        (ea / n_a - 1.0).abs() < 0.2,
+                        "accel density {ea:e} vs {n_a:e}"
+                    );
+                }
+                let q = (1e-7, 1e-6 * 9.80665);
+                assert!((est.gyro.resolution / q.0).add_scalar(-1.0).amax() < 1e-9);
+                assert!((est.accel.resolution / q.1).add_scalar(-1.0).amax() < 1e-9);
+            }
             for (name, z) in normalised_errors(&est, &truth, *g) {
-                assert!(z.abs() < 4.0, "case {case} seed {seed}: {name} off by {z:.2} sigma");
+                assert!(
+                    z.abs() < 4.0,
+                    "case {case} seed {seed}: {name} off by {z:.2} sigma"
+                );
                 all.push(z);
             }
         }
@@ -423,7 +472,10 @@ fn navigation_grade_data_are_recovered_within_the_reported_sigmas() {
     let n = all.len() as f64;
     let mean = all.iter().sum::<f64>() / n;
     let var = all.iter().map(|z| z * z).sum::<f64>() / n;
-    eprintln!("{} normalised errors: mean {mean:.3}, mean square {var:.3}", all.len());
+    eprintln!(
+        "{} normalised errors: mean {mean:.3}, mean square {var:.3}",
+        all.len()
+    );
     assert!(mean.abs() < 0.25, "mean {mean}");
     assert!((0.6..1.5).contains(&var), "mean square {var}");
 }
@@ -440,7 +492,9 @@ fn bad_plans_and_mismatched_data_are_named() {
         ..plan.clone()
     };
     assert_eq!(
-        calibrate(&single, &t, &dtheta, &dv, &options).unwrap_err().arg(),
+        calibrate(&single, &t, &dtheta, &dv, &options)
+            .unwrap_err()
+            .arg(),
         "plan"
     );
     // Three positions cannot separate the accelerometer biases from their scale factors.
@@ -456,7 +510,9 @@ fn bad_plans_and_mismatched_data_are_named() {
         ..plan.clone()
     };
     assert_eq!(
-        calibrate(&longer, &t, &dtheta, &dv, &options).unwrap_err().arg(),
+        calibrate(&longer, &t, &dtheta, &dv, &options)
+            .unwrap_err()
+            .arg(),
         "t"
     );
     // A plan that says static where the table turns.
@@ -465,13 +521,15 @@ fn bad_plans_and_mismatched_data_are_named() {
     let e = calibrate(&wrong, &t, &dtheta, &dv, &options).unwrap_err();
     assert_eq!(e.arg(), "dtheta", "{e}");
     assert_eq!(e.index(), Some(1100)); // first sample after the settle margin of step 1
-    // A plan at another initial attitude: the static positions do not match.
+                                       // A plan at another initial attitude: the static positions do not match.
     let tilted = TablePlan {
         roll: 30.0 * DEG,
         ..plan.clone()
     };
     assert_eq!(
-        calibrate(&tilted, &t, &dtheta, &dv, &options).unwrap_err().arg(),
+        calibrate(&tilted, &t, &dtheta, &dv, &options)
+            .unwrap_err()
+            .arg(),
         "dv"
     );
     // A step too short for its settle margins.
@@ -483,7 +541,9 @@ fn bad_plans_and_mismatched_data_are_named() {
     assert_eq!((e.arg(), e.index()), ("plan", Some(1)), "{e}");
     // Mismatched lengths, a gap, non-finite data.
     assert_eq!(
-        calibrate(&plan, &t, &dtheta, &dv[1..], &options).unwrap_err().arg(),
+        calibrate(&plan, &t, &dtheta, &dv[1..], &options)
+            .unwrap_err()
+            .arg(),
         "dv"
     );
     let mut gap = t.clone();

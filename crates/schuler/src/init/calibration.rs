@@ -27,14 +27,22 @@
 //!
 //! ## Weights and uncertainties
 //!
-//! Each equation is weighted by the one-sigma `σ` of its segment sum: given white-noise
-//! densities `N` ([`NoiseModel::Given`], `σ² = N² T`) or estimated from the data
-//! ([`NoiseModel::Estimated`]): the window is cut into `L`-sample blocks
-//! (`2 <= blocks <= 40`, at least [`MIN_BLOCK_SAMPLES`] samples each), the residual of each
-//! block sum against the fitted model gives a sample variance `s²`, and `σ² = s² n/L` for the
-//! `n` samples of the window (two passes: the first against the ideal instrument, the second
-//! against the first fit). Block sums, unlike single samples, are insensitive to the
-//! quantisation (whose error in a sum does not grow with its length). The covariance of the
+//! Each equation is weighted by the one-sigma `σ` of its segment sum,
+//!
+//! `σ² = N² T + q²/6`,
+//!
+//! white noise of density `N` over the window plus the quantisation: with the remainder
+//! carried, a sum of quantised increments errs only by the difference of the remainders at its
+//! two ends, two independent uniforms on `[0, q)`, whatever its length. `q` is the data's
+//! resolution (the smallest non-zero step between successive increments of an axis: the
+//! stored quantum for quantised data, negligible for analogue data). `N` is given
+//! ([`NoiseModel::Given`]) or pooled from the data ([`NoiseModel::Estimated`]): every window is
+//! cut into `2..=40` blocks of at least [`MIN_BLOCK_SAMPLES`] samples, the block sums' residuals
+//! against the model give a sample variance `s²` with `m - 1` degrees of freedom and
+//! `E s² = N² τ + q²/6` for blocks of length `τ`, so `N² = Σ (m - 1)(s² - q²/6) / Σ (m - 1) τ`
+//! over all segments (two passes: the first against the ideal instrument, the second against
+//! the first fit). Only white noise is modelled: a bias that wanders within the plan (random
+//! walk, Gauss–Markov) shows in `χ²/dof` above 1 and is not in the one-sigmas. The covariance of the
 //! estimate is `(DᵀWD)⁻¹` of the weighted design, not rescaled by the residual; the report
 //! gives `χ²/dof` per row, which is near 1 when the weights are right.
 //!
@@ -159,6 +167,12 @@ pub struct TriadFit {
     pub rms_residual: Vector3<f64>,
     /// RMS over the segments of the residual divided by its one-sigma, per axis.
     pub rms_normalised: Vector3<f64>,
+    /// The white-noise density per axis behind the weights: given, or pooled from the data
+    /// (module docs) \[rad/√s\] or \[m/s/√s\].
+    pub noise_density: Vector3<f64>,
+    /// The data's resolution per axis (smallest non-zero step between successive
+    /// increments: the quantum of quantised data) \[rad\] or \[m/s\].
+    pub resolution: Vector3<f64>,
 }
 
 impl TriadFit {
@@ -174,7 +188,9 @@ impl TriadFit {
                 3 => 1.0,
                 _ => f[j - 4],
             });
-            (v.transpose() * &self.covariance[i] * v)[(0, 0)].max(0.0).sqrt()
+            (v.transpose() * &self.covariance[i] * v)[(0, 0)]
+                .max(0.0)
+                .sqrt()
         })
     }
 }
@@ -339,43 +355,45 @@ pub fn calibrate(
     let omega = table.omega_ie_n().norm();
     let p_gyro = if options.g_sensitivity { 7 } else { 4 };
 
+    // The data's resolution: the smallest non-zero step between successive increments (the
+    // stored quantum for quantised data; negligible for analogue data).
+    let q_gyro = resolution(dtheta);
+    let q_accel = resolution(dv);
+
     // Pass 1: weights against the ideal instrument; pass 2: against the first fit.
-    let mut fits = None;
+    let mut fits: Option<(TriadFit, TriadFit)> = None;
     for pass in 0..2 {
-        for seg in &mut segments {
-            let (a_g, c_g, h_g, a_a, c_a) = match &fits {
-                None => (
-                    Matrix3::identity(),
-                    Vector3::zeros(),
-                    Matrix3::zeros(),
-                    Matrix3::identity(),
-                    Vector3::zeros(),
-                ),
-                Some((gf, af)) => {
-                    let (gf, af): (&TriadFit, &TriadFit) = (gf, af);
-                    (gf.matrix, gf.offset, gf.g_matrix, af.matrix, af.offset)
-                }
-            };
-            let window = seg.end - seg.start;
-            match options.noise {
-                NoiseModel::Given { gyro, accel } => {
-                    seg.sigma_gyro = gyro * window.sqrt();
-                    seg.sigma_accel = accel * window.sqrt();
-                }
-                NoiseModel::Estimated => {
-                    let (sg, sa) = block_sigma(seg, &a_g, &c_g, &h_g, &a_a, &c_a);
-                    seg.sigma_gyro = sg;
-                    seg.sigma_accel = sa;
-                }
+        let densities = match options.noise {
+            NoiseModel::Given { gyro, accel } => (gyro, accel),
+            NoiseModel::Estimated => {
+                let ideal = (Matrix3::identity(), Vector3::zeros(), Matrix3::zeros());
+                let (gm, am) = match &fits {
+                    None => (ideal, ideal),
+                    Some((gf, af)) => (
+                        (gf.matrix, gf.offset, gf.g_matrix),
+                        (af.matrix, af.offset, Matrix3::zeros()),
+                    ),
+                };
+                pooled_density(&segments, &gm, &am, &q_gyro, &q_accel)
             }
+        };
+        for seg in &mut segments {
+            let window = seg.end - seg.start;
+            let sigma = |n: &Vector3<f64>, q: &Vector3<f64>| {
+                Vector3::from_fn(|i, _| (n[i] * n[i] * window + q[i] * q[i] / 6.0).sqrt())
+            };
             // A floor at rounding level, so that noise-free data keep finite weights.
             let floor_g = 1e-14 * (seg.r.norm() + omega * window);
             let floor_a = 1e-14 * (seg.s.norm() + g * window);
-            seg.sigma_gyro = seg.sigma_gyro.map(|x| x.max(floor_g));
-            seg.sigma_accel = seg.sigma_accel.map(|x| x.max(floor_a));
+            seg.sigma_gyro = sigma(&densities.0, &q_gyro).map(|x| x.max(floor_g));
+            seg.sigma_accel = sigma(&densities.1, &q_accel).map(|x| x.max(floor_a));
         }
-        let gyro = fit_triad(&segments, true, p_gyro)?;
-        let accel = fit_triad(&segments, false, 4)?;
+        let mut gyro = fit_triad(&segments, true, p_gyro)?;
+        let mut accel = fit_triad(&segments, false, 4)?;
+        gyro.noise_density = densities.0;
+        gyro.resolution = q_gyro;
+        accel.noise_density = densities.1;
+        accel.resolution = q_accel;
         fits = Some((gyro, accel));
         if matches!(options.noise, NoiseModel::Given { .. }) || pass == 1 {
             break;
@@ -554,7 +572,11 @@ fn collect_segments(
                 format!(
                     "plan step {k} ({}): the data's mean rate differs from the plan's by {:.3e} \
                      rad/s (allowed {allowed:.3e}): the data do not match the plan",
-                    if step.is_static() { "static" } else { "rotation" },
+                    if step.is_static() {
+                        "static"
+                    } else {
+                        "rotation"
+                    },
                     rate_error
                 ),
             )
@@ -605,35 +627,62 @@ fn collect_segments(
     Ok(segments)
 }
 
-/// The one-sigma of the segment sums from the scatter of the block residuals (module docs).
-fn block_sigma(
-    seg: &Segment,
-    a_g: &Matrix3<f64>,
-    c_g: &Vector3<f64>,
-    h_g: &Matrix3<f64>,
-    a_a: &Matrix3<f64>,
-    c_a: &Vector3<f64>,
+/// The smallest non-zero difference between successive samples, per axis (module docs).
+fn resolution(x: &[Vector3<f64>]) -> Vector3<f64> {
+    let mut q = Vector3::repeat(f64::INFINITY);
+    for w in x.windows(2) {
+        for i in 0..3 {
+            let d = (w[1][i] - w[0][i]).abs();
+            if d > 0.0 && d < q[i] {
+                q[i] = d;
+            }
+        }
+    }
+    q.map(|v| if v.is_finite() { v } else { 0.0 })
+}
+
+/// The white-noise densities of both triads pooled over every segment's block residuals
+/// against the model `(A, c, H)` of each triad (module docs): `s²` of a block sum of length
+/// `τ` is `N² τ + q²/6`, so `N² = Σ dof (s² - q²/6) / Σ dof τ`.
+fn pooled_density(
+    segments: &[Segment],
+    gyro: &(Matrix3<f64>, Vector3<f64>, Matrix3<f64>),
+    accel: &(Matrix3<f64>, Vector3<f64>, Matrix3<f64>),
+    q_gyro: &Vector3<f64>,
+    q_accel: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let m = seg.blocks.len() as f64;
-    let res: Vec<(Vector3<f64>, Vector3<f64>)> = seg
-        .blocks
-        .iter()
-        .map(|(yg, ya, r, s, w)| (yg - (a_g * r + h_g * s + c_g * *w), ya - (a_a * s + c_a * *w)))
-        .collect();
-    let mean_g = res.iter().fold(Vector3::zeros(), |acc, x| acc + x.0) / m;
-    let mean_a = res.iter().fold(Vector3::zeros(), |acc, x| acc + x.1) / m;
-    let var_g = res
-        .iter()
-        .fold(Vector3::zeros(), |acc, x| acc + (x.0 - mean_g).map(|e| e * e))
-        / (m - 1.0);
-    let var_a = res
-        .iter()
-        .fold(Vector3::zeros(), |acc, x| acc + (x.1 - mean_a).map(|e| e * e))
-        / (m - 1.0);
-    // Every block has the same number of samples; the segment holds samples/len blocks' worth.
-    let len = seg.samples / seg.blocks.len();
-    let scale = (seg.samples as f64 / len as f64).sqrt();
-    (var_g.map(f64::sqrt) * scale, var_a.map(f64::sqrt) * scale)
+    let mut num = (Vector3::zeros(), Vector3::zeros());
+    let mut den = 0.0;
+    for seg in segments {
+        let m = seg.blocks.len() as f64;
+        let res: Vec<(Vector3<f64>, Vector3<f64>)> = seg
+            .blocks
+            .iter()
+            .map(|(yg, ya, r, s, w)| {
+                (
+                    yg - (gyro.0 * r + gyro.2 * s + gyro.1 * *w),
+                    ya - (accel.0 * s + accel.1 * *w),
+                )
+            })
+            .collect();
+        let mean_g = res.iter().fold(Vector3::zeros(), |acc, x| acc + x.0) / m;
+        let mean_a = res.iter().fold(Vector3::zeros(), |acc, x| acc + x.1) / m;
+        let ss_g = res.iter().fold(Vector3::zeros(), |acc, x| {
+            acc + (x.0 - mean_g).map(|e| e * e)
+        });
+        let ss_a = res.iter().fold(Vector3::zeros(), |acc, x| {
+            acc + (x.1 - mean_a).map(|e| e * e)
+        });
+        let tau = seg.blocks.iter().map(|b| b.4).sum::<f64>() / m;
+        let dof = m - 1.0;
+        num.0 += ss_g - Vector3::from_fn(|i, _| dof * q_gyro[i] * q_gyro[i] / 6.0);
+        num.1 += ss_a - Vector3::from_fn(|i, _| dof * q_accel[i] * q_accel[i] / 6.0);
+        den += dof * tau;
+    }
+    (
+        (num.0 / den).map(|v| v.max(0.0).sqrt()),
+        (num.1 / den).map(|v| v.max(0.0).sqrt()),
+    )
 }
 
 /// Weighted least squares of one triad, row by row (module docs).
@@ -661,9 +710,17 @@ fn fit_triad(segments: &[Segment], gyro: bool, p: usize) -> Result<TriadFit> {
     let mut rms = Vector3::zeros();
     let mut rms_n = Vector3::zeros();
     for i in 0..3 {
-        let sigma = |s: &Segment| if gyro { s.sigma_gyro[i] } else { s.sigma_accel[i] };
+        let sigma = |s: &Segment| {
+            if gyro {
+                s.sigma_gyro[i]
+            } else {
+                s.sigma_accel[i]
+            }
+        };
         let y = |s: &Segment| if gyro { s.y_gyro[i] } else { s.y_accel[i] };
-        let d = DMatrix::from_fn(n, p, |r, c| regressors(&segments[r])[c] / sigma(&segments[r]));
+        let d = DMatrix::from_fn(n, p, |r, c| {
+            regressors(&segments[r])[c] / sigma(&segments[r])
+        });
         let b = DVector::from_fn(n, |r, _| y(&segments[r]) / sigma(&segments[r]));
         let norms = DVector::from_fn(p, |c, _| d.column(c).norm());
         if norms.iter().any(|&x| x == 0.0 || !x.is_finite()) {
@@ -723,6 +780,8 @@ fn fit_triad(segments: &[Segment], gyro: bool, p: usize) -> Result<TriadFit> {
         chi2_per_dof: chi2,
         rms_residual: rms,
         rms_normalised: rms_n,
+        noise_density: Vector3::zeros(),
+        resolution: Vector3::zeros(),
     })
 }
 

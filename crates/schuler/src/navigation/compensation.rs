@@ -337,6 +337,51 @@ mod tests {
     }
 
     #[test]
+    fn g_sensitivity_is_removed_inside_the_misalignment_step() {
+        // The simulator's gyro model y = (I + K)((I + M) dθ + G dv + ε dt) (sim::sensors);
+        // with ΔC^T = I - (I + M)^-1 the compensation is its exact inverse.
+        let g = Matrix3::new(1e-6, 2e-7, 0.0, 0.0, -1e-6, 3e-7, 1e-7, 0.0, 5e-7);
+        let m = Matrix3::new(0.0, 1e-4, -2e-4, 3e-4, 0.0, 1e-4, -1e-4, 2e-4, 0.0);
+        let k = Vector3::new(1e-4, -2e-4, 3e-4);
+        let eps = Vector3::new(1e-6, 2e-6, -3e-6);
+        let inv = (Matrix3::identity() + m).try_inverse().unwrap();
+        let cal = Calibration {
+            gyro_bias: eps,
+            gyro_scale_factor_error: k,
+            gyro_misalignment: (Matrix3::identity() - inv).transpose(),
+            gyro_g_sensitivity: g,
+            ..Calibration::default()
+        };
+        let c = Compensation::new(&cal).unwrap();
+        assert!(!c.is_identity());
+        let (dtheta, dv, dt) = (
+            Vector3::new(1e-3, -2e-3, 5e-4),
+            Vector3::new(0.1, 0.2, -0.098),
+            0.01,
+        );
+        let y = Matrix3::from_diagonal(&k.add_scalar(1.0))
+            * ((Matrix3::identity() + m) * dtheta + g * dv + eps * dt);
+        let (out, dv_out) = c.apply(&y, &dv, dt);
+        assert_eq!(dv_out, dv);
+        assert!((out - dtheta).amax() < 1e-18, "{out} vs {dtheta}");
+        // Without the g-sensitivity term the error is G dv (the test can fail).
+        let without = Compensation::new(&Calibration {
+            gyro_g_sensitivity: Matrix3::zeros(),
+            ..cal
+        })
+        .unwrap();
+        assert!((without.apply(&y, &dv, dt).0 - dtheta).amax() > 1e-7);
+        let big = Calibration {
+            gyro_g_sensitivity: Matrix3::repeat(1e-2),
+            ..cal
+        };
+        assert_eq!(
+            Compensation::new(&big).unwrap_err().arg(),
+            "gyro_g_sensitivity"
+        );
+    }
+
+    #[test]
     fn bad_calibrations_are_named() {
         let mut cal = Calibration {
             gyro_scale_factor_error: Vector3::new(0.0, 0.7, 0.0),

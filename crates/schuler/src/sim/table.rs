@@ -181,9 +181,7 @@ impl Table {
             }
             if let TableStep::Rotate { axis, rate, .. } = step {
                 if !rate.is_finite() || axis.iter().any(|x| !x.is_finite()) {
-                    return Err(
-                        Error::invalid("steps", "rate or axis is not finite").at(i)
-                    );
+                    return Err(Error::invalid("steps", "rate or axis is not finite").at(i));
                 }
                 if (axis.norm() - 1.0).abs() > AXIS_NORM_TOLERANCE {
                     return Err(Error::invalid(
@@ -299,7 +297,11 @@ impl Table {
             let h = (end - a) / pieces;
             for j in 0..pieces as usize {
                 let lo = a + h * j as f64;
-                let hi = if j + 1 == pieces as usize { end } else { lo + h };
+                let hi = if j + 1 == pieces as usize {
+                    end
+                } else {
+                    lo + h
+                };
                 f(k, lo, hi);
             }
             a = end;
