@@ -260,7 +260,9 @@ class CalibrationResult:
     gyro: dict[str, Any]
     """The gyro fit: ``matrix`` ``A = (I + K)(I + M)``, ``offset`` ``c``, ``g_matrix``,
     ``covariance`` ``(3 p, p)`` (row i's unknowns ``[A_i1, A_i2, A_i3, c_i, H_i1..3]``),
-    ``chi2_per_dof``, ``rms_residual`` [rad/s], ``rms_normalised``."""
+    ``chi2_per_dof``, ``rms_residual`` [rad/s], ``rms_normalised``, ``noise_density``
+    [rad/sqrt(s)] (given or pooled from the data) and ``resolution`` [rad] (the data's
+    quantum) behind the weights."""
     accel: dict[str, Any]
     """The accelerometer fit (as :attr:`gyro`; residuals in m/s^2)."""
     segments: FloatArray
@@ -270,9 +272,7 @@ class CalibrationResult:
     samples: int = 0
     notes: list[str] = field(default_factory=list)
 
-    def output_sigma(
-        self, triad: str, x: FloatArray, f: FloatArray | None = None
-    ) -> FloatArray:
+    def output_sigma(self, triad: str, x: FloatArray, f: FloatArray | None = None) -> FloatArray:
         """One-sigma per axis of the compensated output's error at the input ``x`` (rate
         [rad/s] for ``"gyro"``, specific force [m/s^2] for ``"accel"``) and, for the gyros,
         specific force ``f``: ``sqrt(v^T Cov_i v)``, ``v = [x, 1, f]``."""
@@ -385,7 +385,9 @@ class CalibrationResult:
             + "   chi2/dof "
             + "  ".join(f"{x:.2f}" for x in a["chi2_per_dof"])
         )
-        out.append("    step  window [s]        n   gyro [deg/h] (x y z)         accel [ug] (x y z)")
+        out.append(
+            "    step  window [s]        n   gyro [deg/h] (x y z)         accel [ug] (x y z)"
+        )
         for row in self.segments:
             gr = row[4:7] / DEG_PER_H
             ar = row[7:10] / MICRO_G

@@ -147,6 +147,8 @@ fn fit_dict<'py>(py: Python<'py>, f: &TriadFit) -> PyResult<Bound<'py, PyDict>> 
     d.set_item("chi2_per_dof", vec3(&f.chi2_per_dof))?;
     d.set_item("rms_residual", vec3(&f.rms_residual))?;
     d.set_item("rms_normalised", vec3(&f.rms_normalised))?;
+    d.set_item("noise_density", vec3(&f.noise_density))?;
+    d.set_item("resolution", vec3(&f.resolution))?;
     Ok(d)
 }
 
@@ -193,7 +195,8 @@ fn estimate_dict<'py>(py: Python<'py>, e: &CalibrationEstimate) -> PyResult<Boun
 /// 3)`; `noise` is `None` (estimated) or the six white-noise densities (gyro x y z [rad/√s],
 /// accel x y z [m/s/√s]). Returns a dict: `calibration` and `sigma` (the fields of a
 /// calibration dict), `gyro` and `accel` (the fits: `matrix`, `offset`, `g_matrix`,
-/// `covariance` `(3 p, p)`, `chi2_per_dof`, `rms_residual`, `rms_normalised`) and
+/// `covariance` `(3 p, p)`, `chi2_per_dof`, `rms_residual`, `rms_normalised`,
+/// `noise_density`, `resolution`) and
 /// `segments` `(m, 16)`: step, start, end, samples, gyro and accel residuals, gyro and accel
 /// sigmas (mean rates).
 #[pyfunction]
