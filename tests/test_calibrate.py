@@ -55,8 +55,8 @@ def tactical_model(seed: int, noise: bool = True) -> dict:
     m = copy.deepcopy(grade_model("tactical", seed=seed))
     for triad, spread in (("gyro", (1.0, -0.7, 1.2)), ("accel", (1.0, 0.8, -1.3))):
         t = m[triad]
-        t["bias"] = [b * s for b, s in zip(t["bias"], spread)]
-        t["scale_factor"] = [k * s for k, s in zip(t["scale_factor"], spread[::-1])]
+        t["bias"] = [b * s for b, s in zip(t["bias"], spread, strict=True)]
+        t["scale_factor"] = [k * s for k, s in zip(t["scale_factor"], spread[::-1], strict=True)]
         mis = np.array(t["misalignment"]) * np.array([[0, 1, -0.5], [0.8, 0, 1.4], [-1.1, 0.3, 0]])
         t["misalignment"] = mis.tolist()
         t["bias_instability"] = [0.0] * 3

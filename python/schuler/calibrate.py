@@ -352,7 +352,9 @@ class CalibrationResult:
         for core, _, scale, unit in _VECTORS:
             value = np.asarray(getattr(c, core)) / scale
             sigma = self.sigma[core] / scale
-            cells = "  ".join(f"{a} {v:+11.5g} ± {s:.2g}" for a, v, s in zip("xyz", value, sigma))
+            cells = "  ".join(
+                f"{a} {v:+11.5g} ± {s:.2g}" for a, v, s in zip("xyz", value, sigma, strict=True)
+            )
             out.append(f"  {core:26s} [{unit:7s}] {cells}")
         for core, _, scale, unit in _MATRICES:
             if core == "gyro_g_sensitivity" and not self.g_sensitivity:

@@ -305,6 +305,15 @@ pub fn calibration_of_model(model: &ImuErrorModel) -> Result<Calibration> {
     })
 }
 
+/// One block of a segment: its sums and references (as [`Segment`]'s) and its length \[s\].
+struct Block {
+    y_gyro: Vector3<f64>,
+    y_accel: Vector3<f64>,
+    r: Vector3<f64>,
+    s: Vector3<f64>,
+    length: f64,
+}
+
 /// One segment's sums and references.
 struct Segment {
     step: usize,
@@ -315,8 +324,8 @@ struct Segment {
     y_accel: Vector3<f64>,
     r: Vector3<f64>,
     s: Vector3<f64>,
-    /// Blocks for the noise estimate: (sum gyro, sum accel, r, s, length) of each.
-    blocks: Vec<(Vector3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>, f64)>,
+    /// Blocks for the noise estimate.
+    blocks: Vec<Block>,
     sigma_gyro: Vector3<f64>,
     sigma_accel: Vector3<f64>,
 }
@@ -601,13 +610,13 @@ fn collect_segments(
             .map(|j| {
                 let (i0, i1) = (first + j * len, first + (j + 1) * len);
                 let (br, bs) = table.integrals(tau[i0] - dt, tau[i1 - 1]);
-                (
-                    sum(&dtheta[i0..i1]),
-                    sum(&dv[i0..i1]),
-                    br,
-                    bs,
-                    tau[i1 - 1] - (tau[i0] - dt),
-                )
+                Block {
+                    y_gyro: sum(&dtheta[i0..i1]),
+                    y_accel: sum(&dv[i0..i1]),
+                    r: br,
+                    s: bs,
+                    length: tau[i1 - 1] - (tau[i0] - dt),
+                }
             })
             .collect();
         segments.push(Segment {
@@ -658,10 +667,10 @@ fn pooled_density(
         let res: Vec<(Vector3<f64>, Vector3<f64>)> = seg
             .blocks
             .iter()
-            .map(|(yg, ya, r, s, w)| {
+            .map(|b| {
                 (
-                    yg - (gyro.0 * r + gyro.2 * s + gyro.1 * *w),
-                    ya - (accel.0 * s + accel.1 * *w),
+                    b.y_gyro - (gyro.0 * b.r + gyro.2 * b.s + gyro.1 * b.length),
+                    b.y_accel - (accel.0 * b.s + accel.1 * b.length),
                 )
             })
             .collect();
@@ -673,7 +682,7 @@ fn pooled_density(
         let ss_a = res.iter().fold(Vector3::zeros(), |acc, x| {
             acc + (x.1 - mean_a).map(|e| e * e)
         });
-        let tau = seg.blocks.iter().map(|b| b.4).sum::<f64>() / m;
+        let tau = seg.blocks.iter().map(|b| b.length).sum::<f64>() / m;
         let dof = m - 1.0;
         num.0 += ss_g - Vector3::from_fn(|i, _| dof * q_gyro[i] * q_gyro[i] / 6.0);
         num.1 += ss_a - Vector3::from_fn(|i, _| dof * q_accel[i] * q_accel[i] / 6.0);
@@ -729,7 +738,7 @@ fn fit_triad(segments: &[Segment], gyro: bool, p: usize) -> Result<TriadFit> {
         let ds = DMatrix::from_fn(n, p, |r, c| d[(r, c)] / norms[c]);
         let svd = ds.clone().svd(true, true);
         let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
-        if !(smin > RANK_TOLERANCE * smax) {
+        if smin.is_nan() || smin <= RANK_TOLERANCE * smax {
             return Err(unobservable(name, smin / smax));
         }
         let (u, v_t) = (svd.u.as_ref().expect("u"), svd.v_t.as_ref().expect("v_t"));
@@ -739,7 +748,10 @@ fn fit_triad(segments: &[Segment], gyro: bool, p: usize) -> Result<TriadFit> {
         let x = xs.component_div(&norms);
         let vs = v_t.transpose() * DMatrix::from_diagonal(&sv.map(|s| 1.0 / (s * s))) * v_t;
         covariance[i] = DMatrix::from_fn(p, p, |a, c| vs[(a, c)] / (norms[a] * norms[c]));
-        if let Some(j) = (0..3).find(|&j| !(covariance[i][(j, j)].sqrt() <= MAX_MATRIX_SIGMA)) {
+        if let Some(j) = (0..3).find(|&j| {
+            let sd = covariance[i][(j, j)].sqrt();
+            sd.is_nan() || sd > MAX_MATRIX_SIGMA
+        }) {
             return Err(Error::invalid(
                 "plan",
                 format!(

@@ -7,7 +7,7 @@
 //!
 //! A [`TablePlan`] places the table at geodetic `(lat, lon, h)` and starts the IMU at the
 //! Euler angles `(heading, pitch, roll)` (seed eq 6, `C_n^b` of
-//! [`attitude_matrix`](crate::rotation::attitude_matrix)), then runs its [`TableStep`]s one
+//! [`attitude_matrix`]), then runs its [`TableStep`]s one
 //! after the other, each starting at the attitude the previous one left:
 //!
 //! * [`TableStep::Static`]: the IMU rests at the current attitude for `duration`;
