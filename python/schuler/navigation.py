@@ -91,8 +91,9 @@ class Calibration:
     The model is seed eq 17-21: the computed increment is ``(I + K)(x^a + bias dt)`` with the
     instrument-axis increment ``x^a = [I + dC^T] x^b``; the compensation is
     ``x^b = [I - dC^T]((I + K)^-1 x~ - bias dt)`` (gyros: ``- G dv^b`` inside the bracket).
-    ``*_misalignment`` is ``dC`` of seed eq 17-19 (the simulator's ``misalignment`` ``M`` is ``dC^T``). ``*_quantum`` are the stored
-    scale factors [rad or m/s per count] that turn pulse counts into increments.
+    ``*_misalignment`` is ``dC`` of seed eq 17-19 (the simulator's ``misalignment`` ``M`` is
+    ``dC^T``). ``*_quantum`` are the stored scale factors [rad or m/s per count] that turn
+    pulse counts into increments.
     """
 
     gyro_bias: Vector = ZERO
