@@ -61,6 +61,12 @@ pub const MAX_PIECE_ANGLE: f64 = 0.5;
 /// 4.4e-3 rad about an axis).
 pub const MAX_PIECE_DURATION: f64 = 60.0;
 
+/// The longest plan accepted \[s\] (1e7 s, about 116 days).
+pub const MAX_PLAN_DURATION: f64 = 1e7;
+
+/// The largest table rate accepted \[rad/s\] (50 rad/s, about 2900 deg/s).
+pub const MAX_TABLE_RATE: f64 = 50.0;
+
 /// The tolerance on `|axis| = 1` of a [`TableStep::Rotate`] (1e-6).
 pub const AXIS_NORM_TOLERANCE: f64 = 1e-6;
 
@@ -153,8 +159,9 @@ impl Table {
     /// [`Error::NonFinite`] naming `"lat"`, `"lon"`, `"h"`, `"heading"`, `"pitch"` or
     /// `"roll"`; [`Error::OutOfRange`] naming `"lat"` outside `[-pi/2, pi/2]`;
     /// [`Error::Invalid`] naming `"steps"` (with the step's index) for an empty plan, a
-    /// non-finite or non-positive duration, a non-finite rate or an axis that is not a unit
-    /// vector to [`AXIS_NORM_TOLERANCE`].
+    /// non-finite or non-positive duration, a non-finite rate or one beyond
+    /// [`MAX_TABLE_RATE`], an axis that is not a unit vector to [`AXIS_NORM_TOLERANCE`], or a
+    /// plan longer than [`MAX_PLAN_DURATION`].
     pub fn new(plan: &TablePlan) -> Result<Self> {
         check_finite("lat", plan.lat)?;
         check_finite("lon", plan.lon)?;
@@ -183,6 +190,13 @@ impl Table {
                 if !rate.is_finite() || axis.iter().any(|x| !x.is_finite()) {
                     return Err(Error::invalid("steps", "rate or axis is not finite").at(i));
                 }
+                if rate.abs() > MAX_TABLE_RATE {
+                    return Err(Error::invalid(
+                        "steps",
+                        format!("rate {rate} rad/s is beyond {MAX_TABLE_RATE} rad/s"),
+                    )
+                    .at(i));
+                }
                 if (axis.norm() - 1.0).abs() > AXIS_NORM_TOLERANCE {
                     return Err(Error::invalid(
                         "steps",
@@ -200,6 +214,13 @@ impl Table {
                 c_bn = rodrigues(axis, -rate * d) * c_bn;
             }
             t += d;
+            if t > MAX_PLAN_DURATION {
+                return Err(Error::invalid(
+                    "steps",
+                    format!("the plan lasts beyond {MAX_PLAN_DURATION} s"),
+                )
+                .at(i));
+            }
         }
         times.push(t);
         c_bn_start.push(c_bn);
