@@ -322,3 +322,38 @@ def test_cli_round_trip(tmp_path):
     # Bad input names the argument: a plan that does not fit the data.
     r = run("calibrate", table / "imu.csv", "--plan", MULTI)
     assert r.returncode == 1 and "do not match the plan" in r.stderr
+
+
+def test_g_sensitivity_is_compensated_from_the_config_file(tmp_path):
+    """A gyro with g-sensitive drift only (1-3 deg/h per g, off-diagonal too): navigated with
+    ``gyro_g_sensitivity_dph_per_g`` from a [calibration] table, the solution is the exact
+    data's (the compensation subtracts G dv^b with the compensated dv, the simulator's model);
+    without it, the drift G f of up to 3 deg/h tilts the platform (measured: the same solution to
+    the last bit after 300 s; 430 m off without the term)."""
+    from schuler.simulate import simulate
+
+    g_dph = np.array([[1.0, 0.5, -0.3], [0.2, -2.0, 0.4], [0.0, 0.6, 3.0]])
+    config = tmp_path / "cal.toml"
+    rows = ", ".join("[" + ", ".join(repr(float(x)) for x in row) + "]" for row in g_dph)
+    config.write_text(f"[calibration]\ngyro_g_sensitivity_dph_per_g = [{rows}]\n")
+    cal = load_config(config).calibration
+    si = g_dph * np.radians(1.0) / 3600 / 9.80665
+    np.testing.assert_allclose(cal.gyro_g_sensitivity, si, rtol=1e-15)
+    profile = tmp_path / "rest.toml"
+    profile.write_text(
+        "[initial]\nlat_deg = 45.0\nlon_deg = 7.0\nh = 200.0\nv_ned = [0.0, 0.0, 0.0]\n"
+        "heading_deg = 10.0\npitch_deg = 20.0\nroll_deg = -30.0\n\n"
+        '[[segment]]\ntype = "hold"\nduration = 300.0\n'
+    )
+    sim = simulate(profile, rate_hz=50.0, errors={"g_sensitivity": si.tolist()}, progress=False)
+    m = sim.measured
+    opts = {"vertical": "hold", "hold_height": 200.0, "means": False}
+    exact = navigation.navigate(sim.t, sim.dtheta, sim.dv, sim.initial, **opts)
+    with_g = navigation.navigate(
+        sim.t, m["dtheta_meas"], m["dv_meas"], sim.initial, calibration=cal, **opts
+    )
+    without = navigation.navigate(sim.t, m["dtheta_meas"], m["dv_meas"], sim.initial, **opts)
+    d_with = np.abs(_horizontal_error(with_g, exact.lat, exact.lon)).max()
+    d_without = np.abs(_horizontal_error(without, exact.lat, exact.lon)).max()
+    assert d_with < 1e-6, d_with
+    assert d_without > 50.0, d_without
