@@ -357,3 +357,33 @@ def test_g_sensitivity_is_compensated_from_the_config_file(tmp_path):
     d_without = np.abs(_horizontal_error(without, exact.lat, exact.lon)).max()
     assert d_with < 1e-6, d_with
     assert d_without > 50.0, d_without
+
+
+def test_core_errors_name_the_argument_and_row():
+    """The core's refusals reach Python as SchulerError with ``.arg`` and ``.index``."""
+    from schuler.errors import SchulerError
+
+    plan = load_plan(MULTI)
+    sim = simulate_table(plan, rate_hz=50.0)
+    t, w, v = sim.t, sim.dtheta, sim.dv
+    single = parse_plan(
+        {
+            "table": {"lat_deg": 34.25, "lon_deg": 108.9, "h": 400.0, "heading_deg": 20.0}
+            | {"pitch_deg": 0.0, "roll_deg": 0.0},
+            "step": [{"kind": "static", "duration": 20.0}],
+        }
+    )
+    cases = [
+        (lambda: calibrate(single, t, w, v), "plan", None),  # one position observes nothing
+        (lambda: calibrate(plan, t[:5000], w[:5000], v[:5000]), "t", None),  # plan beyond data
+        # Reversed in time: the first rest matches (level, another heading), the first move not;
+        # the index is its first sample after the settle margin (21 s at 50 Hz).
+        (lambda: calibrate(plan, t, w[::-1].copy(), v), "dtheta", 1050),
+        (lambda: calibrate(plan, np.delete(t, 77), w[1:], v[1:]), "t", 77),  # a gap
+    ]
+    for call, arg, index in cases:
+        with pytest.raises(SchulerError) as info:
+            call()
+        assert info.value.arg == arg, (arg, str(info.value))
+        if index is not None:
+            assert info.value.index == index, str(info.value)
