@@ -42,9 +42,9 @@
 //! `E s² = N² τ + q²/6` for blocks of length `τ`, so `N² = Σ (m - 1)(s² - q²/6) / Σ (m - 1) τ`
 //! over all segments (two passes: the first against the ideal instrument, the second against
 //! the first fit). Only white noise is modelled: a bias that wanders within the plan (random
-//! walk, Gauss–Markov) shows in `χ²/dof` above 1 and is not in the one-sigmas. The covariance of the
-//! estimate is `(DᵀWD)⁻¹` of the weighted design, not rescaled by the residual; the report
-//! gives `χ²/dof` per row, which is near 1 when the weights are right.
+//! walk, Gauss–Markov) shows in `χ²/dof` above 1 and is not in the one-sigmas. The covariance
+//! of the estimate is `(DᵀWD)⁻¹` of the weighted design, not rescaled by the residual; the
+//! report gives `χ²/dof` per row, which is near 1 when the weights are right.
 //!
 //! **Observability**: the columns of the design are scaled to unit norm and its singular
 //! values must not fall below [`RANK_TOLERANCE`] of the largest, and no element of `A` may be
