@@ -179,19 +179,21 @@ impl Compensation {
         let g_sensitivity = (c.gyro_g_sensitivity != Matrix3::zeros()).then(|| {
             (Matrix3::identity() - c.gyro_misalignment.transpose()) * c.gyro_g_sensitivity
         });
+        let gyro = Triad::new(
+            &c.gyro_bias,
+            &c.gyro_scale_factor_error,
+            &c.gyro_misalignment,
+        );
+        let accel = Triad::new(
+            &c.accel_bias,
+            &c.accel_scale_factor_error,
+            &c.accel_misalignment,
+        );
         Ok(Compensation {
             g_sensitivity,
             calibration: *c,
-            gyro: Triad::new(
-                &c.gyro_bias,
-                &c.gyro_scale_factor_error,
-                &c.gyro_misalignment,
-            ),
-            accel: Triad::new(
-                &c.accel_bias,
-                &c.accel_scale_factor_error,
-                &c.accel_misalignment,
-            ),
+            gyro,
+            accel,
         })
     }
 
@@ -218,12 +220,25 @@ impl Compensation {
         dv: &Vector3<f64>,
         dt: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let dv_b = self.accel.apply(dv, dt);
-        let dtheta_b = self.gyro.apply(dtheta, dt);
         match &self.g_sensitivity {
-            None => (dtheta_b, dv_b),
-            Some(g) => (dtheta_b - g * dv_b, dv_b),
+            None => (self.gyro.apply(dtheta, dt), self.accel.apply(dv, dt)),
+            Some(g) => self.apply_g_sensitive(g, dtheta, dv, dt),
         }
+    }
+
+    /// [`Compensation::apply`] of a g-sensitive gyro triad, out of line so that the common
+    /// path keeps its shape: `Δθ^b = A Δθ̃ - b dt - G' Δv^b` with the compensated `Δv^b`.
+    #[cold]
+    #[inline(never)]
+    fn apply_g_sensitive(
+        &self,
+        g: &Matrix3<f64>,
+        dtheta: &Vector3<f64>,
+        dv: &Vector3<f64>,
+        dt: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let dv_b = self.accel.apply(dv, dt);
+        (self.gyro.apply(dtheta, dt) - g * dv_b, dv_b)
     }
 
     /// The computed increments of pulse counts, `q_gc N_g` and `q_ac N_a` per axis (seed
