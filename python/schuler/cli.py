@@ -870,6 +870,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     st.add_argument("--json", action="store_true", help="the report as JSON")
     st.set_defaults(func=_selftest)
+    from ._calibrate_cli import add_parsers as add_calibration_parsers
+
+    add_calibration_parsers(sub)  # simulate-table, calibrate
     return parser
 
 

@@ -91,10 +91,16 @@ def build(
     report.summary += [
         ("navigation file", str(nav_csv)),
         ("epochs", f"{len(nav.t)} over {duration:.1f} s ({nav.t[0]:.2f} to {nav.t[-1]:.2f} s)"),
-        ("start", f"{math.degrees(nav.lat[0]):.6f} deg, {math.degrees(nav.lon[0]):.6f} deg, "
-                  f"{nav.h[0]:.1f} m"),  # fmt: skip
-        ("end", f"{math.degrees(nav.lat[-1]):.6f} deg, {math.degrees(nav.lon[-1]):.6f} deg, "
-                f"{nav.h[-1]:.1f} m"),  # fmt: skip
+        (
+            "start",
+            f"{math.degrees(nav.lat[0]):.6f} deg, {math.degrees(nav.lon[0]):.6f} deg, "
+            f"{nav.h[0]:.1f} m",
+        ),
+        (
+            "end",
+            f"{math.degrees(nav.lat[-1]):.6f} deg, {math.degrees(nav.lon[-1]):.6f} deg, "
+            f"{nav.h[-1]:.1f} m",
+        ),
     ]
     for key, value in (config or {}).items():
         report.summary.append((key, value))
@@ -143,8 +149,18 @@ def build(
         report.figures.append(_errors_figure(nav, truth, grade, truth_csv, report))
 
     extra = _extra_columns(nav_csv)
-    shown = [c for c in ("ground_speed", "track_deg", "flight_path_angle_deg", "distance_flown",
-                         "cross_track", "distance_to_go") if c in extra and np.isfinite(extra[c]).any()]  # fmt: skip
+    shown = [
+        c
+        for c in (
+            "ground_speed",
+            "track_deg",
+            "flight_path_angle_deg",
+            "distance_flown",
+            "cross_track",
+            "distance_to_go",
+        )
+        if c in extra and np.isfinite(extra[c]).any()
+    ]
     if shown:
         fig, axes = plt.subplots(len(shown), 1, figsize=(9, 2.0 * len(shown) + 1), sharex=True)
         axes = np.atleast_1d(axes)
@@ -164,16 +180,27 @@ def build(
 
         checked = selftest.check_file(imu)
         rows = [
-            [f.severity, f.check, "" if f.first is None else str(f.first), str(f.count),
-             f.message, f.hint]  # fmt: skip
+            [
+                f.severity,
+                f.check,
+                "" if f.first is None else str(f.first),
+                str(f.count),
+                f.message,
+                f.hint,
+            ]
             for f in checked.findings
         ]
         report.tables.append(
-            (f"Self-test of {imu}", ["severity", "check", "first line", "count", "finding",
-                                     "hint"], rows)  # fmt: skip
+            (
+                f"Self-test of {imu}",
+                ["severity", "check", "first line", "count", "finding", "hint"],
+                rows,
+            )
         )
         passed = sum(1 for k in checked.known_answers if k["passed"])
-        report.summary.append(("known-answer test", f"{passed} of {len(checked.known_answers)} pass"))
+        report.summary.append(
+            ("known-answer test", f"{passed} of {len(checked.known_answers)} pass")
+        )
     return report
 
 
@@ -191,15 +218,23 @@ def _errors_figure(
         k = np.array([int(np.argmin(np.abs(truth.t - t))) for t in nav.t])
     r_m, r_n = earth.radii(truth.lat[k])
     d_n = (nav.lat - truth.lat[k]) * (r_m + truth.h[k])
-    d_e = np.angle(np.exp(1j * (nav.lon - truth.lon[k]))) * (r_n + truth.h[k]) * np.cos(truth.lat[k])
+    d_e = (
+        np.angle(np.exp(1j * (nav.lon - truth.lon[k]))) * (r_n + truth.h[k]) * np.cos(truth.lat[k])
+    )
     d_v = nav.v_n - truth.v_n[k]
-    d_att = np.degrees([
-        nav.roll - truth.roll[k], nav.pitch - truth.pitch[k],
-        np.angle(np.exp(1j * (nav.heading - truth.heading[k]))),
-    ])  # fmt: skip
+    d_att = np.degrees(
+        [
+            nav.roll - truth.roll[k],
+            nav.pitch - truth.pitch[k],
+            np.angle(np.exp(1j * (nav.heading - truth.heading[k]))),
+        ]
+    )
     report.summary.append(
-        ("largest errors", f"horizontal {np.hypot(d_n, d_e).max():.3g} m, velocity "
-         f"{np.abs(d_v).max():.3g} m/s, attitude {np.abs(d_att).max():.3g} deg")  # fmt: skip
+        (
+            "largest errors",
+            f"horizontal {np.hypot(d_n, d_e).max():.3g} m, velocity "
+            f"{np.abs(d_v).max():.3g} m/s, attitude {np.abs(d_att).max():.3g} deg",
+        )
     )
     envelope = None
     if grade is not None and truth_csv is not None:
@@ -208,24 +243,42 @@ def _errors_figure(
         held = bool(np.ptp(truth.h) < 0.5)
         cov = analyze.covariance(truth_csv, grade, height_held=held)
         envelope = (cov.t, cov.sigma)
-        report.summary.append(("envelopes", f"linear covariance of the {grade} grade "
-                                            f"({'height held' if held else 'free vertical'})"))  # fmt: skip
+        report.summary.append(
+            (
+                "envelopes",
+                f"linear covariance of the {grade} grade "
+                f"({'height held' if held else 'free vertical'})",
+            )
+        )
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     minutes = nav.t / 60
     groups = [
         (axes[0], [(d_n, "north", 0), (d_e, "east", 1)], "position error [m]", 1.0),
-        (axes[1], [(d_v[:, j], f"v_{c}", 3 + j) for j, c in enumerate("NE")], "velocity error [m/s]",
-         1.0),
-        (axes[2], [(d_att[j], n, 6 + j) for j, n in enumerate(("roll", "pitch", "heading"))],
-         "attitude error [deg]", 180 / math.pi),
-    ]  # fmt: skip
+        (
+            axes[1],
+            [(d_v[:, j], f"v_{c}", 3 + j) for j, c in enumerate("NE")],
+            "velocity error [m/s]",
+            1.0,
+        ),
+        (
+            axes[2],
+            [(d_att[j], n, 6 + j) for j, n in enumerate(("roll", "pitch", "heading"))],
+            "attitude error [deg]",
+            180 / math.pi,
+        ),
+    ]
     for ax, series, label, scale in groups:
         for j, (values, name, index) in enumerate(series):
             ax.plot(minutes, values, color=f"C{j}", lw=1.2, label=name)
             if envelope is not None:
                 t, s = envelope
-                ax.fill_between(t / 60, -3 * s[:, index] * scale, 3 * s[:, index] * scale,
-                                color=f"C{j}", alpha=0.08)  # fmt: skip
+                ax.fill_between(
+                    t / 60,
+                    -3 * s[:, index] * scale,
+                    3 * s[:, index] * scale,
+                    color=f"C{j}",
+                    alpha=0.08,
+                )
                 ax.plot(t / 60, s[:, index] * scale, color=f"C{j}", ls="--", lw=0.8)
                 ax.plot(t / 60, -s[:, index] * scale, color=f"C{j}", ls="--", lw=0.8)
         ax.set_ylabel(label)

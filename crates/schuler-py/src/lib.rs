@@ -10,6 +10,7 @@ mod alignment;
 mod analysis;
 mod attitude;
 mod compensation;
+mod calibration;
 mod convert;
 mod earth;
 mod errors;
@@ -34,5 +35,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pipeline::register(m)?;
     alignment::register(m)?;
     selftest::register(m)?;
+    calibration::register(m)?;
     Ok(())
 }

@@ -1,6 +1,8 @@
 //! Start-up and initialization (seed: 捷联式惯导的基本算法 — start-up and self-test, initial
 //! alignment, instrument calibration).
 //!
+//! * [`calibration`]: instrument calibration on a test table by least squares (biases, scale
+//!   factors, misalignments, g-sensitivity) with the one-sigmas of the estimate.
 //! * [`coarse`]: analytic coarse alignment of a static vehicle (levelling and gyrocompassing by
 //!   the double-vector solution) and the theoretical limits constant sensor errors set on it.
 //! * [`inertial_frame`]: coarse alignment on a swaying or moored base in inertially fixed frames.
@@ -8,11 +10,16 @@
 //! * [`selftest`]: the start-up self-test: a known-answer test of the software and the checks
 //!   of the inertial data stream (per sample, for the navigators, and over a whole record).
 
+pub mod calibration;
 pub mod coarse;
 pub mod fine;
 pub mod inertial_frame;
 pub mod selftest;
 
+pub use calibration::{
+    calibrate, calibration_of_model, CalibrationEstimate, CalibrationOptions, CalibrationSigma,
+    NoiseModel, SegmentFit, TriadFit,
+};
 pub use coarse::{
     coarse_alignment, coarse_alignment_limits, CoarseAlignment, MIN_HORIZONTAL_EARTH_RATE,
     STATIC_SPECIFIC_FORCE_TOLERANCE,
