@@ -851,6 +851,24 @@ def build_parser() -> argparse.ArgumentParser:
     an.add_argument("--plot", metavar="PNG", default=None, help="plot it")
     an.add_argument("-q", "--quiet", action="store_true", help="no progress")
     an.set_defaults(func=_analyze)
+
+    rp = sub.add_parser(
+        "report",
+        help="an HTML report of a navigation run (plots embedded), the figures also as PNG",
+        description="One self-contained HTML page for a navigation CSV: the trajectory on a "
+        "map-like plot, height, velocity and attitude, the navigation parameters; with --truth "
+        "the errors against it (and with --grade their linear one- and three-sigma envelopes); "
+        "with --imu the self-test findings of the IMU file.",
+        epilog="Example: schuler report out/demo/nav.csv --truth out/demo/truth.csv --imu "
+        "out/demo/imu.csv --grade navigation -o out/demo/report.html",
+    )
+    rp.add_argument("nav", help="the navigation CSV (schuler navigate's output)")
+    rp.add_argument("--truth", default=None, help="a navigation CSV of the truth")
+    rp.add_argument("--imu", default=None, help="the IMU file, for the self-test findings")
+    rp.add_argument("--grade", default=None, help="with --truth: the envelopes of this grade")
+    rp.add_argument("-o", "--output", required=True, metavar="REPORT.html")
+    rp.add_argument("-q", "--quiet", action="store_true")
+    rp.set_defaults(func=_report)
     st = sub.add_parser(
         "selftest",
         help="self-test: the software's known answers, and the checks of an IMU file",
@@ -979,6 +997,17 @@ def _analyze(args: argparse.Namespace) -> int:
     for path in (args.csv, args.plot):
         if path and not args.quiet:
             print(f"written: {path}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from . import report
+
+    config = {"command": "schuler report " + " ".join(sys.argv[2:])} if len(sys.argv) > 2 else {}
+    built = report.build(args.nav, args.truth, args.imu, args.grade, config)
+    written = report.write(built, args.output)
+    if not args.quiet:
+        print(f"report: {written[0]} ({len(built.figures)} figures, also as PNG beside it)")
     return 0
 
 
