@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -251,8 +252,28 @@ def fine(
     return _record(d, times, "fine")
 
 
-def _read(imu: str | Path, format: str, axes: str | None) -> dict[str, object]:
-    return _core.read_imu_arrays(str(imu), {"format": format, "axes": axes})
+def _from_file(
+    method: Any,
+    imu: str | Path,
+    lat: float,
+    h: float,
+    window: tuple[float, float] | None,
+    format: str,
+    axes: str | None,
+    options: dict[str, Any],
+) -> Alignment:
+    """``method`` on the samples of an IMU file (any format ``schuler navigate`` reads)."""
+    data = _core.read_imu_arrays(str(imu), {"format": format, "axes": axes})
+    return method(
+        data["t"],
+        data["gyro"],
+        data["accel"],
+        lat,
+        h,
+        increments=data["kind"] != "rates",
+        window=window,
+        **options,
+    )
 
 
 def inertial_from_file(
@@ -265,17 +286,7 @@ def inertial_from_file(
     **options: float,
 ) -> Alignment:
     """:func:`inertial` on an IMU file (any format ``schuler navigate`` reads)."""
-    data = _read(imu, format, axes)
-    return inertial(
-        data["t"],  # type: ignore[arg-type]
-        data["gyro"],  # type: ignore[arg-type]
-        data["accel"],  # type: ignore[arg-type]
-        lat,
-        h,
-        increments=data["kind"] != "rates",
-        window=window,
-        **options,
-    )
+    return _from_file(inertial, imu, lat, h, window, format, axes, options)
 
 
 def fine_from_file(
@@ -288,17 +299,7 @@ def fine_from_file(
     **options: float,
 ) -> Alignment:
     """:func:`fine` on an IMU file (any format ``schuler navigate`` reads)."""
-    data = _read(imu, format, axes)
-    return fine(
-        data["t"],  # type: ignore[arg-type]
-        data["gyro"],  # type: ignore[arg-type]
-        data["accel"],  # type: ignore[arg-type]
-        lat,
-        h,
-        increments=data["kind"] != "rates",
-        window=window,
-        **options,  # type: ignore[arg-type]
-    )
+    return _from_file(fine, imu, lat, h, window, format, axes, options)
 
 
 def coarse_from_file(
@@ -310,16 +311,7 @@ def coarse_from_file(
     axes: str | None = None,
 ) -> Alignment:
     """:func:`coarse` on an IMU file (any format ``schuler navigate`` reads)."""
-    data = _core.read_imu_arrays(str(imu), {"format": format, "axes": axes})
-    return coarse(
-        data["t"],
-        data["gyro"],
-        data["accel"],
-        lat,
-        h,
-        increments=data["kind"] != "rates",
-        window=window,
-    )
+    return _from_file(coarse, imu, lat, h, window, format, axes, {})
 
 
 __all__ = [
