@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,3 +26,14 @@ def shared_data(*parts: str) -> Path:
             f"{path} is absent (../shared/data is only present beside the project checkout)"
         )
     return path
+
+
+def run_cli(*args: object, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """``schuler ARGS...`` as a user runs it (this interpreter's package), output captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "schuler.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=cwd,
+    )

@@ -8,12 +8,11 @@ navigation after it are exact."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 from conftest import shared_data
 
 from schuler import earth
@@ -24,15 +23,6 @@ OMEGA = 7.292115e-5
 LAT, LON, H = 40.0, 10.0, 100.0
 ACCEL_BIAS = np.array([4e-4, -6e-4, 2e-4])  # m/s^2 (~40-60 ug)
 GYRO_BIAS = np.radians(np.array([0.01, 0.015, -0.02]) / 3600)  # rad/s
-
-
-def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
 
 
 @pytest.fixture(scope="module")

@@ -6,12 +6,11 @@ what bad requests get. (The one-hour, 500-run check of the issue is in
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 
 from schuler import analyze
 
@@ -40,15 +39,6 @@ rate_dps = 3.0
 type = "hold"
 duration = 526.0
 """
-
-
-def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
 
 
 @pytest.fixture(scope="module")

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import copy
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 
 from schuler import navigation
 from schuler.calibrate import (
@@ -36,15 +35,6 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "calibration"
 MULTI = EXAMPLES / "multi-position.toml"
 RATE = EXAMPLES / "rate-table.toml"
 R_EARTH = 6.371e6
-
-
-def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
 
 
 def tactical_model(seed: int, noise: bool = True) -> dict:

@@ -5,12 +5,11 @@ CSV of the rows written before a stop)."""
 from __future__ import annotations
 
 import gzip
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 from conftest import shared_data
 
 from schuler import navigation
@@ -19,16 +18,6 @@ from schuler.navconfig import load_initial
 from schuler.simulate import simulate, write_outputs
 
 FLIGHT = Path(__file__).resolve().parents[1] / "examples" / "profiles" / "flight.toml"
-
-
-def run(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=False,
-        cwd=cwd,
-    )
 
 
 @pytest.fixture(scope="module")

@@ -6,22 +6,13 @@ from __future__ import annotations
 
 import base64
 import re
-import subprocess
-import sys
 from pathlib import Path
+
+from conftest import run_cli as run
 
 from schuler.simulate import grade_model, simulate, write_outputs
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "schuler.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
 
 
 def test_report_of_a_simulated_flight(tmp_path):
