@@ -339,3 +339,29 @@ def test_esg_navigator_from_files(flight, tmp_path):
     short = _write(tmp_path / "short-esg.csv", lines[:1000] + lines[1001:])
     result = run(*args, "--esg", short)
     assert result.returncode == 1 and "no ESG readout" in result.stderr, result.stderr
+
+
+def test_size_effect_from_the_config(tmp_path):
+    """Accelerometers at 5-7 cm lever arms (the simulator's size effect) on the example flight's
+    25 Hz vibration: ``[calibration] accel_lever_arms_mm`` brings the run back to the exact
+    data's (crates/schuler/tests/size_effect.rs measures it in detail)."""
+    from schuler.simulate import grade_model
+
+    arms = [[50.0, 20.0, -10.0], [-30.0, 60.0, 20.0], [10.0, -20.0, 70.0]]  # mm
+    model = grade_model("ideal")
+    model["lever_arms"] = [[x / 1000 for x in row] for row in arms]
+    exact_dir, arm_dir = tmp_path / "exact", tmp_path / "arms"
+    write_outputs(simulate(FLIGHT, rate_hz=200.0, progress=False), exact_dir)
+    write_outputs(simulate(FLIGHT, rate_hz=200.0, errors=model, progress=False), arm_dir)
+    truth = exact_dir / "truth.csv"
+    common = ("--init", truth, "-q")
+    exact_nav, raw_nav, comp_nav = tmp_path / "e.csv", tmp_path / "r.csv", tmp_path / "c.csv"
+    assert run("navigate", exact_dir / "imu.csv", "-o", exact_nav, *common).returncode == 0
+    assert run("navigate", arm_dir / "imu.csv", "-o", raw_nav, *common).returncode == 0
+    config = tmp_path / "arms.toml"
+    config.write_text(f"[calibration]\naccel_lever_arms_mm = {arms}\n")
+    result = run("navigate", arm_dir / "imu.csv", "-o", comp_nav, "--config", config, *common)
+    assert result.returncode == 0, result.stderr
+    exact, raw, comp = (_errors(p, truth) for p in (exact_nav, raw_nav, comp_nav))
+    assert raw[0] > 10 * exact[0]
+    assert comp[0] - exact[0] < 0.05 * (raw[0] - exact[0]), (exact, raw, comp)

@@ -44,6 +44,8 @@ override it)::
     accel_misalignment_arcsec = [[0, 10, 10], [10, 0, 10], [10, 10, 0]]  # (or *_misalignment, rad)
     gyro_g_sensitivity_dph_per_g = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]    # G, deg/h per g
                                                  # (or gyro_g_sensitivity, rad/s per m/s^2)
+    accel_lever_arms_mm = [[20, 0, 0], [0, 20, 0], [0, 0, 20]]  # size effect: accelerometer i's
+                                                 # position, body axes (or accel_lever_arms, m)
 
     [guidance]
     capture_radius = 500.0   # m: a waypoint is passed within this distance, or abeam
@@ -246,6 +248,8 @@ _CALIBRATION = {
     "gyro_quantum_arcsec": ("gyro_quantum", ARCSEC, "vector"),
     "accel_quantum": ("accel_quantum", 1.0, "vector"),
     "gyro_g_sensitivity": ("gyro_g_sensitivity", 1.0, "matrix"),
+    "accel_lever_arms": ("accel_lever_arms", 1.0, "matrix"),
+    "accel_lever_arms_mm": ("accel_lever_arms", 1e-3, "matrix"),
     "gyro_g_sensitivity_dph_per_g": ("gyro_g_sensitivity", DEG_PER_H_PER_G, "matrix"),
 }
 

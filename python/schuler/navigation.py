@@ -105,6 +105,10 @@ class Calibration:
     gyro_quantum: Vector | None = None
     accel_quantum: Vector | None = None
     gyro_g_sensitivity: Matrix = ZERO_MATRIX
+    accel_lever_arms: Matrix = ZERO_MATRIX
+    """Size effect: row ``i`` is accelerometer ``i``'s position [m] from the IMU's reference
+    point, body axes; removed as ``e_i . (d_omega x r_i + Omega_2 r_i)`` (the navigators keep
+    the previous rate for ``d_omega``)."""
     """g-sensitive gyro drift ``G`` [rad/s per m/s^2], instrument axes: removed as
     ``G dv^b`` with the compensated velocity increment, inside the misalignment step."""
 

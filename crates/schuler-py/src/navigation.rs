@@ -41,8 +41,9 @@ const CONFIG_KEYS: [&str; 11] = [
 ];
 
 /// Keys of the calibration dict (the fields of [`Calibration`]).
-const CALIBRATION_KEYS: [&str; 9] = [
+const CALIBRATION_KEYS: [&str; 10] = [
     "gyro_g_sensitivity",
+    "accel_lever_arms",
     "gyro_bias",
     "accel_bias",
     "gyro_scale_factor_error",
@@ -181,6 +182,10 @@ pub fn compensation_from_dict(
         gyro_quantum: get_vec3(d, "gyro_quantum")?,
         accel_quantum: get_vec3(d, "accel_quantum")?,
         gyro_g_sensitivity: get_mat3(d, "gyro_g_sensitivity")?.unwrap_or_default(),
+        // One row per accelerometer: its lever arm in body axes [m].
+        accel_lever_arms: get_mat3(d, "accel_lever_arms")?.map_or([Vector3::zeros(); 3], |m| {
+            [0, 1, 2].map(|i| m.row(i).transpose())
+        }),
     };
     Compensation::new(&calibration).map_err(|e| to_py(py, &e))
 }

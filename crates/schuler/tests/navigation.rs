@@ -661,6 +661,7 @@ fn navigation_compensation_round_trip() {
         gyro_quantum: Some(Vector3::new(2e-6, 2.1e-6, 1.9e-6)),
         accel_quantum: Some(Vector3::new(1e-4, 1.2e-4, 0.9e-4)),
         gyro_g_sensitivity: Matrix3::zeros(),
+        accel_lever_arms: [Vector3::zeros(); 3],
     };
     let c = Compensation::new(&calibration).expect("calibration");
     let samples: Vec<_> = manoeuvres(true)

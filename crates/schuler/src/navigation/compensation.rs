@@ -33,6 +33,18 @@
 //!
 //! evaluated as `A Δθ̃ - b Δt - G' Δv^b` with `G' = [I - ΔC^T] G` computed once; a zero `G`
 //! costs nothing.
+//!
+//! **Size effect** (the accelerometers' inner lever arms; Savage 2007, *Strapdown Analytics*
+//! §7.4; PSINS' `rx/ry/rz`): accelerometer `i` sits at `r_i` from the IMU's reference point
+//! (body axes) and senses, along its own axis, `f + ω̇ × r_i + ω × (ω × r_i)`, whose integral over
+//! a sample is `Δv + Δω × r_i + Ω₂ r_i` with `Δω = ω(t) - ω(t - h)` and `Ω₂ = ∫[ω×]² dt` (the
+//! simulator's model). The compensation removes `e_i · (Δω̂ × r_i + Ω̂₂ r_i)` from each
+//! compensated `Δv_i`, with the rate estimated from the compensated gyro increments,
+//! `ω̄ = Δθ^b/h`: `Ω̂₂ = [ω̄×]² h` (exact for a constant rate) and `Δω̂` the change of the rate
+//! between the sample's ends, each end's rate extrapolated from the means of the last samples
+//! (causal; exact for a rate quadratic in time, [`RateHistory`]). Without previous samples
+//! ([`Compensation::apply`], the first sample) `Δω̂ = 0`. The navigator keeps the history
+//! ([`Compensation::apply_tracked`]).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -44,6 +56,10 @@ pub const MAX_SCALE_FACTOR_ERROR: f64 = 0.5;
 /// The largest g-sensitivity element `|G_ij|` accepted \[rad/s per m/s^2\] (1e-3, about
 /// 2000 deg/h per g: the compensation is first order in `G`).
 pub const MAX_G_SENSITIVITY: f64 = 1e-3;
+
+/// The largest lever arm `|r_i|` accepted \[m\] (1 m: the size effect is an IMU's inner
+/// geometry, not a mounting offset).
+pub const MAX_LEVER_ARM: f64 = 1.0;
 
 /// The largest misalignment element `|ΔC_ij|` accepted \[rad\] (0.1): seed eq 17-19 are
 /// small-angle relations.
@@ -75,6 +91,9 @@ pub struct Calibration {
     /// g-sensitive gyro drift `G` \[rad/s per m/s^2\], instrument axes (module docs; Groves
     /// 2013 §4.4.4): gyro `i` drifts by `Σ_j G_ij f_j`.
     pub gyro_g_sensitivity: Matrix3<f64>,
+    /// Lever arm `r_i` \[m\] of accelerometer `i` from the IMU's reference point, body axes
+    /// (the size effect, module docs); all zero for none.
+    pub accel_lever_arms: [Vector3<f64>; 3],
 }
 
 /// One triad's compensation, `x^b = A x̃ - b Δt`.
@@ -119,8 +138,58 @@ pub struct Compensation {
     calibration: Calibration,
     gyro: Triad,
     accel: Triad,
-    /// `G' = [I - ΔC_g^T] G` when `G` is not zero.
-    g_sensitivity: Option<Matrix3<f64>>,
+    /// The terms beyond the two triads, when there are any.
+    extended: Option<Extended>,
+}
+
+/// The compensated mean rates `ω̄_{k-1}`, `ω̄_{k-2}` of the two samples before the current one
+/// (NaN before there are any): the size effect's rate history (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateHistory {
+    previous: Vector3<f64>,
+    before: Vector3<f64>,
+}
+
+impl Default for RateHistory {
+    fn default() -> Self {
+        RateHistory::new()
+    }
+}
+
+impl RateHistory {
+    /// No samples yet.
+    pub fn new() -> Self {
+        RateHistory {
+            previous: Vector3::repeat(f64::NAN),
+            before: Vector3::repeat(f64::NAN),
+        }
+    }
+
+    /// `Δω̂` of the sample whose mean rate is `rate`, then remember it: the second-order
+    /// backward difference `(3 ω̄_k - 4 ω̄_{k-1} + ω̄_{k-2})/2` (the change of the rate at the
+    /// samples' ends, each extrapolated from the means, exact for a rate quadratic in time),
+    /// `ω̄_k - ω̄_{k-1}` with one previous sample, 0 on the first.
+    fn change(&mut self, rate: &Vector3<f64>) -> Vector3<f64> {
+        let d = if self.before.x.is_finite() {
+            (3.0 * rate - 4.0 * self.previous + self.before) / 2.0
+        } else if self.previous.x.is_finite() {
+            rate - self.previous
+        } else {
+            Vector3::zeros()
+        };
+        self.before = self.previous;
+        self.previous = *rate;
+        d
+    }
+}
+
+/// The g-sensitive drift and the size effect (module docs), out of the common path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Extended {
+    /// `G' = [I - ΔC_g^T] G` (zero when there is none).
+    g: Matrix3<f64>,
+    /// The accelerometers' lever arms, when any is not zero.
+    lever_arms: Option<[Vector3<f64>; 3]>,
 }
 
 impl Default for Compensation {
@@ -138,7 +207,7 @@ impl Compensation {
             calibration: zero,
             gyro: Triad::new(&Vector3::zeros(), &Vector3::zeros(), &Matrix3::zeros()),
             accel: Triad::new(&Vector3::zeros(), &Vector3::zeros(), &Matrix3::zeros()),
-            g_sensitivity: None,
+            extended: None,
         }
     }
 
@@ -176,9 +245,17 @@ impl Compensation {
         check_quantum("gyro_quantum", &c.gyro_quantum)?;
         check_quantum("accel_quantum", &c.accel_quantum)?;
         check_g_sensitivity(&c.gyro_g_sensitivity)?;
-        let g_sensitivity = (c.gyro_g_sensitivity != Matrix3::zeros()).then(|| {
-            (Matrix3::identity() - c.gyro_misalignment.transpose()) * c.gyro_g_sensitivity
-        });
+        check_lever_arms(&c.accel_lever_arms)?;
+        let lever_arms = c
+            .accel_lever_arms
+            .iter()
+            .any(|r| *r != Vector3::zeros())
+            .then_some(c.accel_lever_arms);
+        let extended =
+            (c.gyro_g_sensitivity != Matrix3::zeros() || lever_arms.is_some()).then(|| Extended {
+                g: (Matrix3::identity() - c.gyro_misalignment.transpose()) * c.gyro_g_sensitivity,
+                lever_arms,
+            });
         let gyro = Triad::new(
             &c.gyro_bias,
             &c.gyro_scale_factor_error,
@@ -190,7 +267,7 @@ impl Compensation {
             &c.accel_misalignment,
         );
         Ok(Compensation {
-            g_sensitivity,
+            extended,
             calibration: *c,
             gyro,
             accel,
@@ -204,7 +281,7 @@ impl Compensation {
 
     /// Whether it changes nothing (a perfect IMU).
     pub fn is_identity(&self) -> bool {
-        self.gyro.identity && self.accel.identity && self.g_sensitivity.is_none()
+        self.gyro.identity && self.accel.identity && self.extended.is_none()
     }
 
     /// The compensated body-frame increments `(Δθ^b, Δv^b)` \[rad, m/s\] of the computed
@@ -220,25 +297,52 @@ impl Compensation {
         dv: &Vector3<f64>,
         dt: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        match &self.g_sensitivity {
-            None => (self.gyro.apply(dtheta, dt), self.accel.apply(dv, dt)),
-            Some(g) => self.apply_g_sensitive(g, dtheta, dv, dt),
-        }
+        let mut previous = RateHistory::new();
+        self.apply_tracked(dtheta, dv, dt, &mut previous)
     }
 
-    /// [`Compensation::apply`] of a g-sensitive gyro triad, out of line so that the common
-    /// path keeps its shape: `Δθ^b = A Δθ̃ - b dt - G' Δv^b` with the compensated `Δv^b`.
-    #[cold]
-    #[inline(never)]
-    fn apply_g_sensitive(
+    /// [`Compensation::apply`] for a stream of samples: `previous_rate` holds the compensated
+    /// mean rates of the two previous samples for the size effect's `Δω̂` (module docs) and is
+    /// updated; it is untouched when there is no size effect.
+    #[inline]
+    pub fn apply_tracked(
         &self,
-        g: &Matrix3<f64>,
         dtheta: &Vector3<f64>,
         dv: &Vector3<f64>,
         dt: f64,
+        previous_rate: &mut RateHistory,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let dv_b = self.accel.apply(dv, dt);
-        (self.gyro.apply(dtheta, dt) - g * dv_b, dv_b)
+        match &self.extended {
+            None => (self.gyro.apply(dtheta, dt), self.accel.apply(dv, dt)),
+            Some(e) => self.apply_extended(e, dtheta, dv, dt, previous_rate),
+        }
+    }
+
+    /// [`Compensation::apply_tracked`] with the g-sensitive drift and the size effect, out of
+    /// line so that the common path keeps its shape: `Δθ^b = A Δθ̃ - b dt - G' Δv^b`, then
+    /// `Δv_i -= e_i · (Δω̂ × r_i + Ω̂₂ r_i)`.
+    #[cold]
+    #[inline(never)]
+    fn apply_extended(
+        &self,
+        e: &Extended,
+        dtheta: &Vector3<f64>,
+        dv: &Vector3<f64>,
+        dt: f64,
+        previous_rate: &mut RateHistory,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let mut dv_b = self.accel.apply(dv, dt);
+        let dtheta_b = self.gyro.apply(dtheta, dt) - e.g * dv_b;
+        if let Some(arms) = &e.lever_arms {
+            let rate = dtheta_b / dt;
+            let d_omega = previous_rate.change(&rate);
+            let w = crate::rotation::skew(&rate);
+            let omega2 = w * w * dt;
+            for (i, r) in arms.iter().enumerate() {
+                dv_b[i] -= (d_omega.cross(r) + omega2 * r)[i];
+            }
+        }
+        (dtheta_b, dv_b)
     }
 
     /// The computed increments of pulse counts, `q_gc N_g` and `q_ac N_a` per axis (seed
@@ -253,6 +357,21 @@ impl Compensation {
         gyro_counts: &Vector3<f64>,
         accel_counts: &Vector3<f64>,
         dt: f64,
+    ) -> Result<(Vector3<f64>, Vector3<f64>)> {
+        let mut previous = RateHistory::new();
+        self.from_counts_tracked(gyro_counts, accel_counts, dt, &mut previous)
+    }
+
+    /// [`Compensation::from_counts`] for a stream ([`Compensation::apply_tracked`]).
+    ///
+    /// # Errors
+    /// As [`Compensation::from_counts`].
+    pub fn from_counts_tracked(
+        &self,
+        gyro_counts: &Vector3<f64>,
+        accel_counts: &Vector3<f64>,
+        dt: f64,
+        previous_rate: &mut RateHistory,
     ) -> Result<(Vector3<f64>, Vector3<f64>)> {
         let no_quantum = |arg: &'static str| {
             Error::invalid(
@@ -269,10 +388,11 @@ impl Compensation {
             .calibration
             .accel_quantum
             .ok_or_else(|| no_quantum("accel_quantum"))?;
-        Ok(self.apply(
+        Ok(self.apply_tracked(
             &gyro_counts.component_mul(&q_g),
             &accel_counts.component_mul(&q_a),
             dt,
+            previous_rate,
         ))
     }
 }
@@ -305,6 +425,22 @@ fn check_misalignment(arg: &'static str, c: &Matrix3<f64>) -> Result<()> {
     } else {
         Ok(())
     }
+}
+
+fn check_lever_arms(arms: &[Vector3<f64>; 3]) -> Result<()> {
+    for r in arms {
+        check_all_finite("accel_lever_arms", r.iter())?;
+        if r.norm() > MAX_LEVER_ARM {
+            return Err(Error::invalid(
+                "accel_lever_arms",
+                format!(
+                    "lever arm of {} m is not an IMU's inner size (at most {MAX_LEVER_ARM} m)",
+                    r.norm()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_g_sensitivity(g: &Matrix3<f64>) -> Result<()> {

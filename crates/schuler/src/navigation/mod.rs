@@ -176,7 +176,8 @@ pub mod wander;
 
 pub use batch::{navigate, ImuSeries, InputKind};
 pub use compensation::{
-    Calibration, Compensation, MAX_G_SENSITIVITY, MAX_MISALIGNMENT, MAX_SCALE_FACTOR_ERROR,
+    Calibration, Compensation, RateHistory, MAX_G_SENSITIVITY, MAX_MISALIGNMENT,
+    MAX_SCALE_FACTOR_ERROR,
 };
 pub use config::{
     Algorithm, AltitudeReference, EarthTerms, Mechanization, NavConfig, PositionUpdate, Vertical,

@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::body::BodyAccumulator;
-use super::compensation::Compensation;
+use super::compensation::{Compensation, RateHistory};
 use super::config::{AltitudeReference, Mechanization, NavConfig, PositionUpdate, Vertical};
 use super::esg::EsgFrame;
 use super::inertial::InertialFrame;
@@ -56,6 +56,9 @@ use crate::error::{check_finite, Error, Result, Row};
 pub struct Navigator {
     settings: Settings,
     compensation: Compensation,
+    /// The compensated mean rates of the previous samples, for the size effect's angular
+    /// acceleration ([`Compensation::apply_tracked`]).
+    previous_rate: RateHistory,
     body: BodyAccumulator,
     mech: Mech,
     /// Latest external altitude \[m\].
@@ -118,6 +121,7 @@ impl Navigator {
                 time_constant,
             },
             compensation,
+            previous_rate: RateHistory::new(),
             body: BodyAccumulator::new(&config.algorithm)?,
             mech: Mech::new(&initial, &config),
             altitude: None,
@@ -227,9 +231,12 @@ impl Navigator {
         check_dt(dt)?;
         check_vector("gyro_counts", gyro_counts)?;
         check_vector("accel_counts", accel_counts)?;
-        let (dtheta, dv) = self
-            .compensation
-            .from_counts(gyro_counts, accel_counts, dt)?;
+        let (dtheta, dv) = self.compensation.from_counts_tracked(
+            gyro_counts,
+            accel_counts,
+            dt,
+            &mut self.previous_rate,
+        )?;
         self.advance_compensated(dt, self.t_sample + dt, &dtheta, &dv, self.altitude)
     }
 
@@ -252,9 +259,12 @@ impl Navigator {
         }
         check_vector("gyro_counts", gyro_counts)?;
         check_vector("accel_counts", accel_counts)?;
-        let (dtheta, dv) = self
-            .compensation
-            .from_counts(gyro_counts, accel_counts, dt)?;
+        let (dtheta, dv) = self.compensation.from_counts_tracked(
+            gyro_counts,
+            accel_counts,
+            dt,
+            &mut self.previous_rate,
+        )?;
         self.advance_compensated(dt, t, &dtheta, &dv, altitude.or(self.altitude))
     }
 
@@ -493,7 +503,9 @@ impl Navigator {
     ) -> Result<Option<NavState>> {
         check_vector("dtheta", dtheta_b)?;
         check_vector("dv", dv_b)?;
-        let (dtheta, dv) = self.compensation.apply(dtheta_b, dv_b, dt);
+        let (dtheta, dv) =
+            self.compensation
+                .apply_tracked(dtheta_b, dv_b, dt, &mut self.previous_rate);
         self.advance_compensated(dt, t_sample, &dtheta, &dv, altitude)
     }
 
