@@ -2,7 +2,12 @@
 //! every core (the same runs, bit-identical; the ratio is the scaling with the cores), and the
 //! cost of one covariance step of the 48-state model. The trajectory is ten minutes of level
 //! flight with a turn at 10 Hz, the tactical grade without quantisation (every noise term on).
+//! Then the longer version of `tests/montecarlo.rs`: 2000 runs of the tactical hour against the
+//! linear covariance (the test makes 500), the worst ratio printed.
 //! Run with `make bench` (or `cargo bench -p schuler --bench analysis`).
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 use std::time::Instant;
 
@@ -89,5 +94,15 @@ fn main() {
         "covariance steps={} seconds={seconds:.3} us_per_step={:.1}",
         epochs.len(),
         1e6 * seconds / epochs.len() as f64
+    );
+    let worst = common::tactical_hour_agreement(2000, 7, 10.0);
+    println!(
+        "montecarlo long check: 2000 runs of the tactical hour, worst |sigma_MC/sigma_linear - 1| \
+         = {worst:.3} ({})",
+        if worst < 0.10 {
+            "within 10 %"
+        } else {
+            "NOT within 10 %"
+        }
     );
 }

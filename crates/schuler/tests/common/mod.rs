@@ -11,12 +11,14 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use nalgebra::{Quaternion, Vector3};
+use schuler::analysis::covariance::ErrorSpec;
 use schuler::earth::{Ellipsoid, WGS84};
 use schuler::navigation::NavState;
 use schuler::rotation::{
     attitude_matrix, quat_conjugate, quat_from_dcm, quat_multiply, rotvec_from_quat,
 };
 use schuler::sim::from_truth::TruthFit;
+use schuler::sim::sensors::grade;
 use schuler::sim::trajectory::{InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::TruthState;
 
@@ -326,4 +328,139 @@ pub fn manoeuvres(vibration: bool) -> Trajectory {
         vec![]
     };
     Trajectory::new(initial, &segments, &overlays).expect("trajectory")
+}
+
+/// One hour of level flight at 1000 m, 45 deg N, with three turns (the Monte Carlo check of
+/// `tests/montecarlo.rs`, the longer one of `benches/analysis.rs`; the same as
+/// `examples/profiles/level-hour.toml`).
+pub fn tactical_hour() -> Trajectory {
+    let initial = InitialState {
+        lat: 45f64.to_radians(),
+        lon: 7f64.to_radians(),
+        h: 1000.0,
+        v_n: Vector3::zeros(),
+        heading: 60f64.to_radians(),
+        pitch: 0.0,
+        roll: 0.0,
+    };
+    let turn = |degrees: f64| Segment::Turn {
+        duration: degrees.abs() / 3.0 + 2.0,
+        rate: 3f64.to_radians() * degrees.signum(),
+    };
+    let segments = [
+        Segment::Hold { duration: 60.0 },
+        Segment::Accelerate {
+            duration: 52.0,
+            acceleration: 2.0,
+        },
+        Segment::Hold { duration: 900.0 },
+        turn(90.0),
+        Segment::Hold { duration: 900.0 },
+        turn(-135.0),
+        Segment::Hold { duration: 700.0 },
+        turn(45.0),
+    ];
+    let used: f64 = 60.0 + 52.0 + 900.0 + 32.0 + 900.0 + 47.0 + 700.0 + 17.0;
+    let mut all = segments.to_vec();
+    all.push(Segment::Hold {
+        duration: 3600.0 - used,
+    });
+    Trajectory::new(initial, &all, &[]).expect("profile")
+}
+
+/// The tactical grade read as one-sigma values, without quantisation (the covariance leaves it
+/// out), with small initial errors.
+pub fn tactical_spec() -> ErrorSpec {
+    let mut imu = grade("tactical").expect("grade");
+    imu.gyro.quantum = None;
+    imu.accel.quantum = None;
+    ErrorSpec {
+        position: Vector3::new(5.0, 5.0, 0.0),
+        velocity: Vector3::new(0.05, 0.05, 0.0),
+        attitude: Vector3::new(2e-4, 2e-4, 1e-3),
+        imu,
+    }
+}
+
+/// The linear covariance against the Monte Carlo of `runs` runs of `seed` over
+/// [`tactical_hour`] with [`tactical_spec`] at `rate_hz`, the height held: the worst
+/// `|sigma_MC/sigma_linear - 1|` of north, east, v_N, v_E and phi at the Schuler
+/// quarter-periods within the hour and at the end (each printed).
+pub fn tactical_hour_agreement(runs: usize, seed: u64, rate_hz: f64) -> f64 {
+    use schuler::analysis::covariance::propagate;
+    use schuler::analysis::error_model::ErrorModel;
+    use schuler::analysis::montecarlo::{monte_carlo, MonteCarlo};
+    use schuler::earth::normal_gravity;
+    use schuler::navigation::{NavConfig, Vertical};
+
+    let trajectory = tactical_hour();
+    let start = trajectory.initial_truth();
+    let samples: Vec<_> = trajectory.imu(rate_hz).expect("rate").collect();
+    let spec = tactical_spec();
+    let config = NavConfig {
+        vertical: Vertical::Hold { h: start.h },
+        ..NavConfig::default()
+    };
+    let per_epoch = (30.0 * rate_hz) as usize;
+    let mc = MonteCarlo {
+        runs,
+        first_run: 0,
+        seed,
+        threads: 0,
+        samples_per_epoch: per_epoch,
+    };
+    let clock = std::time::Instant::now();
+    let result = monte_carlo(&samples, &start, config, &spec, &mc, &|_, _| {}).expect("mc");
+    let seconds = clock.elapsed().as_secs_f64();
+    println!(
+        "Monte Carlo: {runs} runs x {} samples in {seconds:.1} s = {:.2e} run-samples/s",
+        samples.len(),
+        (runs * samples.len()) as f64 / seconds
+    );
+    let model = ErrorModel {
+        height_held: true,
+        ..ErrorModel::default()
+    };
+    let epochs = propagate(model, spec, &start, samples.iter().copied(), per_epoch / 30)
+        .expect("covariance");
+    let (r_m, _) = WGS84.radii(start.lat);
+    let omega_s = (normal_gravity(start.lat, start.h) / r_m).sqrt();
+    let quarter = PI / 2.0 / omega_s;
+    let mut checks: Vec<f64> = (1..4)
+        .map(|k| k as f64 * quarter)
+        .filter(|t| *t < 3590.0)
+        .collect();
+    checks.push(3600.0);
+    let names = ["N", "E", "D", "vN", "vE", "vD", "phiN", "phiE", "phiD"];
+    let mut worst = 0.0f64;
+    for t in checks {
+        let k = result
+            .t
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
+            .map(|(k, _)| k)
+            .expect("epoch");
+        let t_k = result.t[k];
+        let e = epochs
+            .iter()
+            .find(|e| (e.t - t_k).abs() < 1e-6)
+            .expect("covariance epoch");
+        let (_, sample) = result.statistics(k);
+        let linear = e.total();
+        let mut line = format!("t = {t_k:6.0} s:");
+        for i in [0, 1, 3, 4, 6, 7, 8] {
+            let ratio = (sample[(i, i)] / linear[(i, i)]).sqrt();
+            line += &format!(" {} {ratio:.3}", names[i]);
+            worst = worst.max((ratio - 1.0).abs());
+        }
+        println!(
+            "{line}  (linear sigma N {:.0} m, E {:.0} m, heading {:.3} deg)",
+            linear[(0, 0)].sqrt(),
+            linear[(1, 1)].sqrt(),
+            linear[(8, 8)].sqrt().to_degrees()
+        );
+    }
+    println!("worst |sigma_MC/sigma_linear - 1| = {worst:.3}");
+    worst
 }
