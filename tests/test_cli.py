@@ -27,6 +27,13 @@ def test_demo_prints_the_worked_example(tmp_path):
               .replace("heading ", "").split(", ")]  # fmt: skip
     sigmas = [float(x) for x in line.split("one-sigma ")[1].split(")")[0].split(", ")]
     assert all(abs(e) < 3 * s for e, s in zip(errors, sigmas, strict=True)), line
+    # The four navigators agree to their computational errors (the ESG one uses other sensors);
+    # the budget and the report are written.
+    for name in ("wander-azimuth", "inertial"):
+        line = next(ln for ln in result.stdout.splitlines() if ln.strip().startswith(name))
+        assert float(line.split("position ")[1].split(" m")[0]) < 0.01, line
+    assert "Error budget of the navigation grade" in result.stdout
+    assert (tmp_path / "out" / "demo" / "report.html").stat().st_size > 100_000
     assert "C_n^b (seed eq 6)" in result.stdout
     # Normal gravity at the equator, printed by the demo, is the published value.
     assert "9.780325336" in result.stdout

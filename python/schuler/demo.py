@@ -239,7 +239,65 @@ def navigation_run(out_dir: Path = DEMO_DIR, plot: bool = True) -> dict[str, flo
         _plot_errors(nav.t, d_n, d_e, d_h, d_v, d_att, path)
         print(f"plot: {path}")
     worst.update(startup_run(imu, truth_csv, baro, config, out_dir))
+    worst.update(mechanizations_and_budget(imu, truth_csv, out_dir, plot))
     return worst
+
+
+def mechanizations_and_budget(
+    imu: Path, truth_csv: Path, out_dir: Path, plot: bool
+) -> dict[str, float]:
+    """The same files through the four navigators of the seed (their differences are their
+    computational errors), the error budget of the navigation grade along the flight (the
+    linear covariance), and the report (``schuler report``)."""
+    from . import analyze, report
+    from .crosscheck import crosscheck
+    from .navconfig import load_initial
+
+    esg = out_dir / "esg.csv"
+    # Free vertical channel: the comparison is of the mechanizations, not of the baro loop.
+    cc = crosscheck(
+        imu, load_initial(truth_csv), navigation.Config(), esg=esg if esg.exists() else None
+    )
+    print(
+        f"\nThe four navigators of the seed on the same files, against the {cc.reference} one "
+        "(largest differences, free vertical channel; schuler crosscheck):"
+    )
+    out: dict[str, float] = {}
+    for d in cc.differences:
+        print(
+            f"  {d.name:15s} position {d.position.max():9.3e} m, velocity "
+            f"{d.velocity.max():9.3e} m/s, attitude {3600 * np.degrees(d.attitude.max()):9.3e} "
+            "arcsec"
+        )
+        out[f"crosscheck_{d.name}_m"] = float(d.position.max())
+    print(
+        "  (wander-azimuth and inertial solve the same data in other frames: computational "
+        "errors only; the ESG navigator\n  takes its attitude from the electrostatic gyros' "
+        "readouts instead of the strapdown gyros, so it differs by their errors)"
+    )
+    cov = analyze.covariance(truth_csv, "navigation", height_held=False)
+    budget = cov.budget()
+    total = cov.sigma[-1]
+    print(
+        f"Error budget of the navigation grade along the flight (linear covariance, "
+        f"schuler analyze budget): horizontal one-sigma at the end "
+        f"{np.hypot(total[0], total[1]):.0f} m, of which"
+    )
+    for name, s in budget[:4]:
+        print(f"  {name:20s} {np.hypot(s[0], s[1]):8.1f} m")
+    out["budget_horizontal_m"] = float(np.hypot(total[0], total[1]))
+    if plot:
+        page = out_dir / "report.html"
+        built = report.build(
+            out_dir / "nav.csv",
+            truth_csv,
+            imu,
+            "navigation",
+            {"run": "schuler demo: navigation grade, from the exact initial state"},
+        )
+        report.write(built, page)
+        print(f"report: {page} (schuler report)")
+    return out
 
 
 def startup_run(
