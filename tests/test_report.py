@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import re
+import subprocess
 from pathlib import Path
 
 from conftest import run_cli as run
@@ -44,3 +45,42 @@ def test_report_of_a_simulated_flight(tmp_path):
     assert "known-answer test" in text and "8 of 8 pass" in text
     assert "Self-test of" in text and "largest errors" in text
     assert "linear covariance of the navigation grade" in text
+
+
+def _chromium() -> str | None:
+    import shutil
+
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if path := shutil.which(name):
+            return path
+    return None
+
+
+def test_report_renders_in_a_headless_browser(tmp_path):
+    """The page loads in headless Chromium (Debian's package; `.ci/run` installs it) and every
+    figure decodes there: the page's own load script counts them into the DOM."""
+    import os
+
+    import pytest
+
+    browser = _chromium()
+    if browser is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed (.ci/run installs Debian's package)")
+        pytest.skip("chromium is not installed here (apt-get install chromium)")
+    flight = ROOT / "examples" / "profiles" / "flight.toml"
+    write_outputs(simulate(flight, rate_hz=20.0, progress=False), tmp_path)
+    nav, truth = tmp_path / "nav.csv", tmp_path / "truth.csv"
+    assert run("navigate", tmp_path / "imu.csv", "--init", truth, "-o", nav, "-q").returncode == 0
+    page = tmp_path / "report.html"
+    assert run("report", nav, "--truth", truth, "-o", page, "-q").returncode == 0
+    dom = subprocess.run(
+        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=5000",
+         "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=120, check=False,
+    )  # fmt: skip
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    figures = re.search(r'data-figures="(\d+)"', dom.stdout)
+    rendered = re.search(r'data-rendered="(\d+)"', dom.stdout)
+    assert figures and rendered, dom.stdout[:500]
+    assert int(figures.group(1)) == 4 and int(rendered.group(1)) == 4

@@ -320,6 +320,14 @@ def to_html(report: Report) -> str:
         for row in rows:
             parts.append("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>")
         parts.append("</table>")
+    # On load, the page counts its figures and those that decoded (a test reads them back from
+    # a headless browser's DOM: data-figures, data-rendered on <body>).
+    parts.append(
+        "<script>window.addEventListener('load',()=>{const i=[...document.images];"
+        "document.body.dataset.figures=i.length;"
+        "document.body.dataset.rendered=i.filter(x=>x.complete&&x.naturalWidth>0).length;});"
+        "</script>"
+    )
     parts.append("</body></html>")
     return "\n".join(parts)
 
