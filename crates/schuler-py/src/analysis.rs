@@ -6,7 +6,7 @@
 //! heading (rad)]`: the covariance as variances per source, the Monte Carlo as every run's
 //! errors.
 
-use nalgebra::{Quaternion, Vector3};
+use nalgebra::Vector3;
 use numpy::ndarray::Array3;
 use numpy::{PyArray1, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -16,12 +16,10 @@ use schuler::analysis::error_model::ErrorModel;
 use schuler::analysis::montecarlo::{monte_carlo, MonteCarlo};
 use schuler::navigation::{NavConfig, Vertical};
 use schuler::rotation::dcm_from_quat;
-use schuler::sim::from_truth::TruthFit;
 use schuler::sim::{ExactSample, TruthState};
 
-use crate::convert::rows;
 use crate::errors::to_py;
-use crate::sim::{model_from_dict, trajectory_from_records, Record};
+use crate::sim::{model_from_dict, trajectory_from_records, truth_fit, Record};
 
 /// The exact samples and the initial truth of a trajectory: a dict with `initial`, `segments`,
 /// `overlays` (a profile, as `profile_simulation` takes it), or with `t` (n, 1), `llh`, `v_n`,
@@ -54,31 +52,11 @@ fn trajectory_samples(
             .extract()
     };
     let (t, llh, v, q) = (array("t")?, array("llh")?, array("v_n")?, array("q_nb")?);
-    let t: Vec<f64> = rows::<1>(py, "t", &t)?.iter().map(|r| r[0]).collect();
-    let llh = rows::<3>(py, "llh", &llh)?;
-    let (lat, lon, h): (Vec<f64>, Vec<f64>, Vec<f64>) = (
-        llh.iter().map(|r| r[0]).collect(),
-        llh.iter().map(|r| r[1]).collect(),
-        llh.iter().map(|r| r[2]).collect(),
-    );
-    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", &v)?
-        .iter()
-        .map(|r| Vector3::from(*r))
-        .collect();
-    let q: Vec<Quaternion<f64>> = rows::<4>(py, "q_nb", &q)?
-        .iter()
-        .map(|r| Quaternion::new(r[0], r[1], r[2], r[3]))
-        .collect();
     let through: bool = match trajectory.get_item("through_positions")? {
         Some(v) => v.extract()?,
         None => true,
     };
-    let fit = if through {
-        TruthFit::new(&t, &lat, &lon, &h, &v, &q)
-    } else {
-        TruthFit::from_velocities(&t, &lat, &lon, &h, &v, &q)
-    }
-    .map_err(|e| to_py(py, &e))?;
+    let fit = truth_fit(py, &t, &llh, &v, &q, through)?;
     let start = fit.state(fit.start()).map_err(|e| to_py(py, &e))?;
     let generator = fit.increments(rate_hz).map_err(|e| to_py(py, &e))?;
     let samples = py.detach(|| generator.collect());

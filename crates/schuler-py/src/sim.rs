@@ -362,6 +362,38 @@ pub fn profile_simulation(
     })
 }
 
+/// The smooth interpolant through a sampled truth: `t` (n, 1), `llh` (n, 3) \[rad, rad, m\],
+/// `v_n` (n, 3), `q_nb` (n, 4); `through_positions` selects `TruthFit::new` (honours every
+/// sampled position) over `TruthFit::from_velocities` (integrates the velocities).
+pub(crate) fn truth_fit(
+    py: Python<'_>,
+    t: &PyReadonlyArray2<'_, f64>,
+    llh: &PyReadonlyArray2<'_, f64>,
+    v_n: &PyReadonlyArray2<'_, f64>,
+    q_nb: &PyReadonlyArray2<'_, f64>,
+    through_positions: bool,
+) -> PyResult<TruthFit> {
+    let t: Vec<f64> = rows::<1>(py, "t", t)?.iter().map(|r| r[0]).collect();
+    let llh = rows::<3>(py, "llh", llh)?;
+    let lat: Vec<f64> = llh.iter().map(|r| r[0]).collect();
+    let lon: Vec<f64> = llh.iter().map(|r| r[1]).collect();
+    let h: Vec<f64> = llh.iter().map(|r| r[2]).collect();
+    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", v_n)?
+        .iter()
+        .map(|r| Vector3::from(*r))
+        .collect();
+    let q: Vec<Quaternion<f64>> = rows::<4>(py, "q_nb", q_nb)?
+        .iter()
+        .map(|r| Quaternion::new(r[0], r[1], r[2], r[3]))
+        .collect();
+    if through_positions {
+        TruthFit::new(&t, &lat, &lon, &h, &v, &q)
+    } else {
+        TruthFit::from_velocities(&t, &lat, &lon, &h, &v, &q)
+    }
+    .map_err(|e| to_py(py, &e))
+}
+
 /// Increments of a smooth interpolant through a sampled trajectory (`--from-truth`).
 ///
 /// `t`, `llh` `(n, 3)` [rad, rad, m], `v_n` `(n, 3)`, `q_nb` `(n, 4)`; `through_positions`
@@ -383,25 +415,7 @@ pub fn from_truth_simulation<'py>(
     baro: Option<[f64; 4]>,
     esg: Option<EsgArgs>,
 ) -> PyResult<([f64; 11], [f64; 7], Bound<'py, PyDict>)> {
-    let t: Vec<f64> = rows::<1>(py, "t", &t)?.iter().map(|r| r[0]).collect();
-    let llh = rows::<3>(py, "llh", &llh)?;
-    let lat: Vec<f64> = llh.iter().map(|r| r[0]).collect();
-    let lon: Vec<f64> = llh.iter().map(|r| r[1]).collect();
-    let h: Vec<f64> = llh.iter().map(|r| r[2]).collect();
-    let v: Vec<Vector3<f64>> = rows::<3>(py, "v_n", &v_n)?
-        .iter()
-        .map(|r| Vector3::from(*r))
-        .collect();
-    let q: Vec<Quaternion<f64>> = rows::<4>(py, "q_nb", &q_nb)?
-        .iter()
-        .map(|r| Quaternion::new(r[0], r[1], r[2], r[3]))
-        .collect();
-    let fit = if through_positions {
-        TruthFit::new(&t, &lat, &lon, &h, &v, &q)
-    } else {
-        TruthFit::from_velocities(&t, &lat, &lon, &h, &v, &q)
-    }
-    .map_err(|e| to_py(py, &e))?;
+    let fit = truth_fit(py, &t, &llh, &v_n, &q_nb, through_positions)?;
     let s0 = fit.state(fit.start()).map_err(|e| to_py(py, &e))?;
     let initial = [
         s0.t, s0.lat, s0.lon, s0.h, s0.v_n.x, s0.v_n.y, s0.v_n.z, s0.q_nb.w, s0.q_nb.i, s0.q_nb.j,
