@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 from conftest import shared_data
 
 from schuler import align, earth, errors, rotation
 
 OMEGA = 7.292115e-5
+LASER_WHERE = ("--lat", "34.246048", "--lon", "108.909664", "--h", "380")
 
 
 def test_constant_errors_give_the_published_limits_and_white_noise_the_sigma(rng):
@@ -61,27 +61,8 @@ def test_laser_gyro_quiet_windows_find_the_nominal_heading():
         assert abs(math.degrees(a.pitch)) < 1.0 and abs(math.degrees(a.roll)) < 1.0
     disturbed = align.coarse_from_file(path, lat, 380.0, window=(0, 300))
     assert disturbed.heading_sigma > 2 * max(a.heading_sigma for a in quiet)
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "schuler.cli",
-            "align",
-            str(path),
-            "--lat",
-            "34.246048",
-            "--lon",
-            "108.909664",
-            "--h",
-            "380",
-            "--window",
-            "600:900",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
+    out = run("align", path, *LASER_WHERE, "--window", "600:900", "--json")
+    assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
     assert set(d) >= {
         "roll_deg",
@@ -162,29 +143,9 @@ def test_no_confident_wrong_heading_on_any_minute_of_the_laser_gyro_file():
 def test_cli_inertial_and_fine_print_the_contract_keys():
     path = shared_data("psins", "lasergyro.imu.gz")
     for method in ("inertial", "fine"):
-        out = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "schuler.cli",
-                "align",
-                str(path),
-                "--lat",
-                "34.246048",
-                "--lon",
-                "108.909664",
-                "--h",
-                "380",
-                "--window",
-                "1100:1500",
-                "--method",
-                method,
-                "--json",
-            ],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
+        out = run("align", path, *LASER_WHERE, "--window", "1100:1500", "--method", method,
+                  "--json")  # fmt: skip
+        assert out.returncode == 0, out.stderr
         d = json.loads(out.stdout)
         keys = ("roll", "pitch", "heading")
         assert set(d) >= {f"{k}_deg" for k in keys} | {f"{k}_sigma_deg" for k in keys}

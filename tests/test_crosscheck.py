@@ -3,11 +3,10 @@ sum of their computational errors (issue 6)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
+from conftest import run_cli as run
 
 from schuler import earth
 from schuler.crosscheck import available_mechanizations, crosscheck
@@ -42,22 +41,7 @@ def test_every_navigator_agrees_on_the_example_flight(tmp_path):
         assert d.velocity.max() < 2e-4 and np.degrees(d.attitude.max()) < 2e-5, d.name
     # The command prints the same table and writes the plot.
     png = tmp_path / "cc.png"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "schuler.cli",
-            "crosscheck",
-            str(tmp_path / "imu.csv"),
-            "--init",
-            str(tmp_path / "truth.csv"),
-            "--plot",
-            str(png),
-        ],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    out = run("crosscheck", tmp_path / "imu.csv", "--init", tmp_path / "truth.csv", "--plot", png)
     assert out.returncode == 0, out.stderr
     assert "wander-azimuth" in out.stdout and "inertial" in out.stdout
     assert png.read_bytes()[:4] == b"\x89PNG"
