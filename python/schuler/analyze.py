@@ -55,12 +55,12 @@ def _trajectory(source: Trajectory) -> dict[str, Any]:
 
     if not isinstance(source, Profile) and not str(source).endswith(".toml"):
         nav = files.read_navigation_csv(source)
-        c_bn = np.swapaxes(rotation.attitude_matrix(nav.heading, nav.pitch, nav.roll), -1, -2)
+        c_nb = np.swapaxes(rotation.attitude_matrix(nav.heading, nav.pitch, nav.roll), -1, -2)
         return {
             "t": np.ascontiguousarray(nav.t.reshape(-1, 1)),
             "llh": np.ascontiguousarray(np.column_stack([nav.lat, nav.lon, nav.h])),
             "v_n": np.ascontiguousarray(nav.v_n),
-            "q_nb": np.ascontiguousarray(rotation.quat_from_dcm(c_bn)),
+            "q_nb": np.ascontiguousarray(rotation.quat_from_dcm(c_nb)),
             "through_positions": True,
         }
     profile = source if isinstance(source, Profile) else load_profile(source)

@@ -18,7 +18,7 @@
 //! | reader | memory | returns |
 //! |---|---|---|
 //! | [`ImuReader::open`], then [`ImuReader::read_block`] until it returns 0 | flat in the file's length: one reused [`ImuBlock`] of at most `max_rows` samples, two 256 KiB buffers, the first ~1000 samples read ahead at open | [`ImuBlock`]s (`t`, `gyro`, `accel`, and the file line of each sample); [`ImuReader::kind`], [`ImuReader::initial`], [`ImuReader::take_warnings`]; progress by [`ImuReader::bytes_read`] of [`ImuReader::file_len`] |
-//! | [`read_imu`], [`read_imu_with`] | the whole file (64 B a sample) | [`ImuRecords`]: the same samples, errors and warnings, collected from an [`ImuReader`] |
+//! | [`read_imu`], [`read_imu_with`], [`read_imu_head`] | the whole file, or its head (64 B a sample) | [`ImuRecords`]: the same samples, errors and warnings, collected from an [`ImuReader`] |
 //!
 //! Both read every format:
 //!
@@ -96,6 +96,6 @@ pub use nav_writer::{NavRow, NavWriter, CHUNK_BYTES, NAV_COLUMNS};
 pub use psins::ARCSEC;
 pub use reader::{ImuBlock, ImuReader};
 pub use records::{
-    detect_format, read_imu, read_imu_with, ImuFormat, ImuKind, ImuRecords, InitialState,
-    MagnitudeCheck, PulseCounts, ReadOptions, Validation,
+    detect_format, read_imu, read_imu_head, read_imu_with, ImuFormat, ImuKind, ImuRecords,
+    InitialState, MagnitudeCheck, PulseCounts, ReadOptions, Validation,
 };

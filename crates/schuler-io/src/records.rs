@@ -261,7 +261,50 @@ pub fn read_imu_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Im
     // One block without limit: read_block returns fewer than max_rows only at the end.
     reader.read_block(&mut block, usize::MAX)?;
     let ImuBlock { t, gyro, accel, .. } = block;
-    Ok(ImuRecords {
+    Ok(collected(&mut reader, t, gyro, accel))
+}
+
+/// The head of an IMU file: [`read_imu_with`] up to the last sample with `t <= until` and
+/// `t <= t_first + first_seconds` (either may be absent), read block by block so that the rest
+/// of the file is not read (an alignment on the first minutes of a long record costs those
+/// minutes only).
+pub fn read_imu_head(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+    until: Option<f64>,
+    first_seconds: Option<f64>,
+) -> Result<ImuRecords> {
+    const ROWS: usize = 1 << 14;
+    let mut reader = ImuReader::open(path, options)?;
+    let mut block = ImuBlock::new();
+    let (mut t, mut gyro, mut accel) = (Vec::new(), Vec::new(), Vec::new());
+    let mut limit = until.unwrap_or(f64::INFINITY);
+    'read: while reader.read_block(&mut block, ROWS)? > 0 {
+        if t.is_empty() {
+            if let Some(s) = first_seconds {
+                limit = limit.min(block.t[0] + s);
+            }
+        }
+        for i in 0..block.len() {
+            if block.t[i] > limit {
+                break 'read;
+            }
+            t.push(block.t[i]);
+            gyro.push(block.gyro[i]);
+            accel.push(block.accel[i]);
+        }
+    }
+    Ok(collected(&mut reader, t, gyro, accel))
+}
+
+/// The records of `reader` holding the samples `t`, `gyro`, `accel` it read.
+fn collected(
+    reader: &mut ImuReader,
+    t: Vec<f64>,
+    gyro: Vec<[f64; 3]>,
+    accel: Vec<[f64; 3]>,
+) -> ImuRecords {
+    ImuRecords {
         t,
         gyro,
         accel,
@@ -270,7 +313,7 @@ pub fn read_imu_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Im
         initial: reader.initial().copied(),
         format: reader.format(),
         axes: reader.axes(),
-    })
+    }
 }
 
 /// How many lines [`detect_format`] looks at before giving up.

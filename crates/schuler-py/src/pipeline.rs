@@ -824,7 +824,7 @@ pub fn read_imu_arrays<'py>(
             if until.is_none() && first_seconds.is_none() {
                 schuler_io::read_imu_with(&imu_path, &options)
             } else {
-                read_imu_head(&imu_path, &options, until, first_seconds)
+                schuler_io::read_imu_head(&imu_path, &options, until, first_seconds)
             }
         })
         .map_err(|e| io_error(py, &e))?;
@@ -851,45 +851,6 @@ pub fn read_imu_arrays<'py>(
             .map(|row| crate::navigation::state_to_array(&state_of_row(row)).to_vec()),
     )?;
     Ok(d)
-}
-
-/// The samples of an IMU file up to a time (see [`read_imu_arrays`]), read block by block.
-fn read_imu_head(
-    path: &std::path::Path,
-    options: &ReadOptions,
-    until: Option<f64>,
-    first_seconds: Option<f64>,
-) -> schuler_io::Result<schuler_io::ImuRecords> {
-    const ROWS: usize = 1 << 14;
-    let mut reader = ImuReader::open(path, options)?;
-    let mut block = ImuBlock::new();
-    let (mut t, mut gyro, mut accel) = (Vec::new(), Vec::new(), Vec::new());
-    let mut limit = until.unwrap_or(f64::INFINITY);
-    'read: while reader.read_block(&mut block, ROWS)? > 0 {
-        if t.is_empty() {
-            if let Some(s) = first_seconds {
-                limit = limit.min(block.t[0] + s);
-            }
-        }
-        for i in 0..block.len() {
-            if block.t[i] > limit {
-                break 'read;
-            }
-            t.push(block.t[i]);
-            gyro.push(block.gyro[i]);
-            accel.push(block.accel[i]);
-        }
-    }
-    Ok(schuler_io::ImuRecords {
-        t,
-        gyro,
-        accel,
-        kind: reader.kind(),
-        warnings: reader.take_warnings(),
-        initial: reader.initial().copied(),
-        format: reader.format(),
-        axes: reader.axes(),
-    })
 }
 
 /// What an IMU file is, from its first lines: `format`, `axes`, `kind`, and the header's

@@ -84,14 +84,14 @@ fn run(source: Source) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     // Exact data of the vehicle at rest, body = NED: constant rate and specific force.
     let dtheta = (omega_ie_n(&WGS84, lat) + drift) * dt;
     let dv = (Vector3::new(0.0, 0.0, -g) + bias) * dt;
-    let c_bn = attitude_matrix(0.0, pitch, 0.0).transpose();
+    let c_nb = attitude_matrix(0.0, pitch, 0.0).transpose();
     let start = NavState {
         t: 0.0,
         lat: lat + d_lat,
         lon: 0.2,
         h: H,
         v_n: dv0,
-        q_nb: quat_from_dcm(&c_bn),
+        q_nb: quat_from_dcm(&c_nb),
     };
     let config = NavConfig {
         vertical: Vertical::Hold { h: H },

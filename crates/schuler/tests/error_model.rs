@@ -144,7 +144,7 @@ fn model_transition(
             lat: 0.5 * (before.lat + truth.lat),
             h: 0.5 * (before.h + truth.h),
             v_n: 0.5 * (before.v_n + truth.v_n),
-            c_bn: 0.5 * (dcm_from_quat(&before.q_nb) + dcm_from_quat(&truth.q_nb)),
+            c_nb: 0.5 * (dcm_from_quat(&before.q_nb) + dcm_from_quat(&truth.q_nb)),
             f_b: s.delta_v_b / s.dt,
             omega_ib_b: s.delta_theta_b / s.dt,
         };
@@ -280,7 +280,7 @@ fn error_model_refuses_bad_nominals() {
         lat: 0.5,
         h: 0.0,
         v_n: Vector3::zeros(),
-        c_bn: Matrix3::identity(),
+        c_nb: Matrix3::identity(),
         f_b: Vector3::new(0.0, 0.0, -9.8),
         omega_ib_b: Vector3::zeros(),
     };

@@ -147,7 +147,7 @@ pub struct Epoch {
     /// Height \[m\].
     pub h: f64,
     /// `C_b^n` of the truth.
-    pub c_bn: Matrix3<f64>,
+    pub c_nb: Matrix3<f64>,
     /// Each source's covariance, in [`SOURCES`] order.
     pub by_source: [NavCovariance; 16],
 }
@@ -165,7 +165,7 @@ impl Epoch {
     /// `e_θ = [−sin ψ, cos ψ, 0]`, `e_γ = [cos θ cos ψ, cos θ sin ψ, −sin θ]`); NaN at pitch
     /// ±90 deg, where the Euler angles are undefined.
     pub fn euler_variances(&self, p: &NavCovariance) -> Vector3<f64> {
-        let m = euler_map(&self.c_bn);
+        let m = euler_map(&self.c_nb);
         let e = m * p.fixed_view::<3, 3>(6, 6) * m.transpose();
         Vector3::new(e[(0, 0)], e[(1, 1)], e[(2, 2)])
     }
@@ -177,10 +177,10 @@ impl Epoch {
     }
 }
 
-/// The map from `φ` to the roll, pitch and heading errors at the attitude `c_bn`:
+/// The map from `φ` to the roll, pitch and heading errors at the attitude `c_nb`:
 /// `−A^{-1}` of [`Epoch::euler_variances`] (NaN at pitch ±90 deg).
-pub fn euler_map(c_bn: &Matrix3<f64>) -> Matrix3<f64> {
-    let c = c_bn;
+pub fn euler_map(c_nb: &Matrix3<f64>) -> Matrix3<f64> {
+    let c = c_nb;
     // Heading and pitch of C_b^n (seed eq 7).
     let heading = c[(1, 0)].atan2(c[(0, 0)]);
     let pitch = (-c[(2, 0)]).clamp(-1.0, 1.0).asin();
@@ -383,14 +383,14 @@ impl Propagator {
             lat: middle.lat,
             h: middle.h,
             v_n: middle.v_n,
-            c_bn: dcm_from_quat(&middle.q_nb),
+            c_nb: dcm_from_quat(&middle.q_nb),
             f_b: self.sum_dv / dt,
             omega_ib_b: self.sum_dtheta / dt,
         };
         let f = self.model.system_matrix(&nominal)?;
         let phi = transition_matrix(&f, dt, 3);
         *self.phi_total = phi * *self.phi_total;
-        let c = nominal.c_bn;
+        let c = nominal.c_nb;
         for (k, source) in NOISE_SOURCES.iter().enumerate() {
             let own = match source {
                 Source::GyroRandomWalk => idx::GYRO_BIAS,
@@ -414,7 +414,7 @@ impl Propagator {
     }
 
     /// Continuous white-noise density of a noise source on its 12-state block.
-    fn noise_density(&self, source: Source, c_bn: &Matrix3<f64>) -> Block {
+    fn noise_density(&self, source: Source, c_nb: &Matrix3<f64>) -> Block {
         let mut q = Block::zeros();
         let g = &self.spec.imu.gyro;
         let a = &self.spec.imu.accel;
@@ -422,10 +422,10 @@ impl Propagator {
         match source {
             Source::GyroNoise => q
                 .fixed_view_mut::<3, 3>(6, 6)
-                .copy_from(&(c_bn * diag(&g.noise_density) * c_bn.transpose())),
+                .copy_from(&(c_nb * diag(&g.noise_density) * c_nb.transpose())),
             Source::AccelNoise => q
                 .fixed_view_mut::<3, 3>(3, 3)
-                .copy_from(&(c_bn * diag(&a.noise_density) * c_bn.transpose())),
+                .copy_from(&(c_nb * diag(&a.noise_density) * c_nb.transpose())),
             Source::GyroRandomWalk => q
                 .fixed_view_mut::<3, 3>(9, 9)
                 .copy_from(&diag(&g.random_walk)),
@@ -480,7 +480,7 @@ impl Propagator {
             t: truth.t,
             lat: truth.lat,
             h: truth.h,
-            c_bn: dcm_from_quat(&truth.q_nb),
+            c_nb: dcm_from_quat(&truth.q_nb),
             by_source,
         }
     }

@@ -144,7 +144,7 @@ pub struct Nominal {
     /// NED velocity \[m/s\].
     pub v_n: Vector3<f64>,
     /// Attitude `C_b^n`.
-    pub c_bn: Matrix3<f64>,
+    pub c_nb: Matrix3<f64>,
     /// Specific force in body axes \[m/s^2\].
     pub f_b: Vector3<f64>,
     /// Angular rate `ω_ib^b` \[rad/s\].
@@ -187,7 +187,7 @@ impl ErrorModel {
         check_finite("lat", n.lat)?;
         check_finite("h", n.h)?;
         check_all_finite("v_n", n.v_n.iter())?;
-        check_all_finite("c_bn", n.c_bn.iter())?;
+        check_all_finite("c_nb", n.c_nb.iter())?;
         check_all_finite("f_b", n.f_b.iter())?;
         check_all_finite("omega_ib_b", n.omega_ib_b.iter())?;
         if n.lat.abs() > std::f64::consts::FRAC_PI_2 - 1e-6 {
@@ -238,7 +238,7 @@ impl ErrorModel {
         f[(p + 2, vi + 2)] = -1.0;
 
         // Velocity rows.
-        let f_n = n.c_bn * n.f_b;
+        let f_n = n.c_nb * n.f_b;
         f.fixed_view_mut::<3, 3>(vi, a).copy_from(&skew(&f_n));
         f.fixed_view_mut::<3, 3>(vi, vi)
             .copy_from(&(-skew(&(2.0 * omega_ie + omega_en)) + skew(&v) * d_en_dv));
@@ -265,7 +265,7 @@ impl ErrorModel {
 
         // Instrument errors through C_b^n: attitude rows take -C_b^n d_omega, velocity rows
         // +C_b^n d_f. The columns of d_omega_ib^b and d_f^b by state, then rotated.
-        let neg_c = -n.c_bn;
+        let neg_c = -n.c_nb;
         let mut gyro_column = |state: usize, d_omega: Vector3<f64>| {
             let col = neg_c * d_omega;
             for r in 0..3 {
@@ -285,7 +285,7 @@ impl ErrorModel {
             gyro_column(idx::GYRO_MISALIGNMENT + k, Vector3::ith(i, n.omega_ib_b[j]));
         }
         let mut accel_column = |state: usize, d_f: Vector3<f64>| {
-            let col = n.c_bn * d_f;
+            let col = n.c_nb * d_f;
             for r in 0..3 {
                 f[(vi + r, state)] = col[r];
             }
