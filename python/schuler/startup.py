@@ -21,20 +21,17 @@ from .navigation import Calibration
 
 Aligner = Callable[..., align.Alignment]
 
-
-def _methods() -> dict[str, Aligner]:
-    """The alignment methods ``align`` offers, by CLI name."""
-    methods: dict[str, Aligner] = {"coarse": align.coarse}
-    for name in ("inertial", "fine"):
-        function = getattr(align, name, None)
-        if callable(function):
-            methods[name] = function
-    return methods
+METHODS: dict[str, Aligner] = {
+    "coarse": align.coarse,
+    "inertial": align.inertial,
+    "fine": align.fine,
+}
+"""The alignment methods of ``--align-method``, as ``schuler align --method``."""
 
 
 def methods() -> list[str]:
     """The names ``--align-method`` takes."""
-    return list(_methods())
+    return list(METHODS)
 
 
 def compensated(
@@ -73,9 +70,8 @@ def align_first(
     navigator's initial state (11 numbers: at the window's last sample, at rest, the aligned
     attitude) and the :class:`schuler.align.Alignment` it came from. ``options`` go to the
     method (e.g. ``arw``, ``vrw`` of :func:`schuler.align.fine`)."""
-    aligners = _methods()
-    if method not in aligners:
-        raise ValueError(f"method: {method!r} is not one of {', '.join(aligners)}")
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
     if not seconds > 0:
         raise ValueError(f"seconds: the alignment needs a positive time, got {seconds}")
     data = _core.read_imu_arrays(str(imu), {"format": format, "axes": axes}, first_seconds=seconds)
@@ -87,11 +83,11 @@ def align_first(
             "needs at least 10"
         )
     gyro, accel = compensated(t, data["gyro"], data["accel"], calibration, increments)
-    result = aligners[method](t, gyro, accel, lat, h, increments=increments, **options)
+    result = METHODS[method](t, gyro, accel, lat, h, increments=increments, **options)
     state = state_from_angles(
         result.t1, lat, lon, h, (0.0, 0.0, 0.0), result.roll, result.pitch, result.heading
     )
     return state, result
 
 
-__all__ = ["align_first", "compensated", "methods"]
+__all__ = ["METHODS", "align_first", "compensated", "methods"]
