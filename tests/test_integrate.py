@@ -284,6 +284,40 @@ def test_nhc_bridges_an_outage(runs):
     assert nhc < 0.5 * alone
 
 
+def test_rows_at_a_fixed_interval_cover_the_outages(runs):
+    """``output_interval`` gives a row every 0.5 s, inside the outages of ``outages`` too
+    (``"60:40:100"``: no GNSS in 60-100 s, 160-200 s and 260 s to the end). Over the seeds, against the exact
+    truth: the rows are on the 0.5 s grid; inside the outages the horizontal sigma grows and
+    the errors stay within 3 sigma per axis in at least 95 % of the rows; the fixes inside the
+    windows are not used; the smoothed error inside the outages is smaller than the forward
+    one (the smoother bridges the gap from both ends)."""
+    within, forward, smoothed = [], [], []
+    for seed, (s, _) in enumerate(runs[:3]):
+        r = run_filter(s, seed=seed, output_interval=0.5, outages="60:40:100", smooth=True)
+        t = r.forward.nav.t
+        assert np.allclose(np.diff(t), 0.5, atol=1e-9)
+        g = s.gnss["t"]
+        inside = (g >= 60.0) & ((g - 60.0) % 100.0 < 40.0)
+        assert r.gnss_used == np.count_nonzero(~inside)
+        out = (t > 60.0) & ((t - 60.0) % 100.0 < 40.0)
+        sig = np.hypot(r.forward.sigma_position[:, 0], r.forward.sigma_position[:, 1])
+        k60, k99 = np.searchsorted(t, [61.0, 99.5])
+        assert sig[k99] > 3.0 * sig[k60], (sig[k60], sig[k99])
+        pos = nav_errors(s, r.forward)[0]
+        within.append(np.mean(np.abs(pos[out]) < 3.0 * r.forward.sigma_position[out], axis=0))
+        forward.append(np.mean(np.sum(pos[out, :2] ** 2, axis=1)))
+        assert r.smoothed is not None
+        spos = nav_errors(s, r.smoothed)[0]
+        smoothed.append(np.mean(np.sum(spos[out, :2] ** 2, axis=1)))
+    share = np.mean(within, axis=0)
+    f, m = np.sqrt(np.mean(forward)), np.sqrt(np.mean(smoothed))
+    print(
+        f"in outages: within 3 sigma {np.round(share, 3)}; RMS forward {f:.2f} m, smoothed {m:.2f} m"
+    )
+    assert np.all(share > 0.95), share
+    assert m < 0.5 * f
+
+
 def test_fifteen_states_have_no_scale_factors(sim):
     result = run_filter(sim, states=15)
     assert result.states == 15

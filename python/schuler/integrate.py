@@ -29,7 +29,16 @@ from ._batch import FloatArray, shape_error
 from .navigation import Calibration, Config, Solution
 from .simulate import grade_model
 
-KINDS = ("gnss_position", "gnss_velocity", "zero_velocity", "zero_rate", "non_holonomic")
+KINDS = (
+    "gnss_position",
+    "gnss_velocity",
+    "zero_velocity",
+    "zero_rate",
+    "non_holonomic",
+    "odometer_speed",
+    "height",
+    "heading",
+)
 """The kinds of update, by the code in [`Innovations.kind`][schuler.integrate.Innovations]."""
 
 
@@ -192,6 +201,8 @@ def integrate(
     zaru_sigma: float | None = None,
     nhc_sigma: float = 0.05,
     aid_interval: float = 1.0,
+    output_interval: float | None = None,
+    outages: str | None = None,
     config: Config | None = None,
     calibration: Calibration | None = None,
 ) -> Integration:
@@ -224,6 +235,11 @@ def integrate(
     rejects an update whose normalised innovation squared exceeds the chi-square quantile of
     ``gate_probability`` (1 disables it); the covariance is propagated every
     ``propagation_interval`` s and a measurement may be up to ``max_lag`` s before its update.
+    Rows: after every epoch with updates, or with ``output_interval`` [s] at that interval
+    from the initial time (inside GNSS outages too; each row is then an epoch of its own: a
+    covariance propagation, and one more epoch for the smoother). ``outages``
+    (``"START:LENGTH:EVERY"``, seconds in the IMU clock) removes the GNSS fixes inside those
+    windows (the outage evaluation of ``schuler integrate --outages``).
     ``smooth=True`` adds the Rauch-Tung-Striebel smoothed solution (the epochs are held in
     memory: about ``4 N^2`` numbers each, 15 kB for 21 states).
 
@@ -246,6 +262,10 @@ def integrate(
         "nhc_sigma": float(nhc_sigma),
         "aid_interval": float(aid_interval),
     }
+    if output_interval is not None:
+        options["output_interval"] = float(output_interval)
+    if outages is not None:
+        options["outages"] = str(outages)
     out = _core.integrate(
         t_rows,
         _rows(dtheta, "dtheta", 3),

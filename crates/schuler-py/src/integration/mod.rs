@@ -16,7 +16,8 @@ use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use schuler::integration::{Block, IntegratorConfig, StateLayout};
+use schuler::analysis::outages::Outages;
+use schuler::integration::{Aids, Block, IntegratorConfig, Rows, StateLayout};
 use schuler::navigation::NavConfig;
 use schuler::Error;
 
@@ -32,7 +33,7 @@ use inputs::Inputs;
 use run::{solve, Setup};
 
 /// Keys of the config dict.
-const CONFIG_KEYS: [&str; 11] = [
+const CONFIG_KEYS: [&str; 13] = [
     "states",
     "propagation_interval",
     "gate_probability",
@@ -44,27 +45,26 @@ const CONFIG_KEYS: [&str; 11] = [
     "nhc",
     "nhc_sigma",
     "aid_interval",
+    "output_interval",
+    "outages",
 ];
 
-/// The filter's options beyond [`IntegratorConfig`]: the aids and how often they apply.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Aids {
-    pub(super) zupt: bool,
-    pub(super) rest_window: f64,
-    pub(super) zupt_sigma: f64,
-    pub(super) zaru_sigma: Option<f64>,
-    pub(super) nhc: bool,
-    pub(super) nhc_sigma: f64,
-    pub(super) interval: f64,
+/// The filter's options beyond [`IntegratorConfig`]: the number of states, the aids, when
+/// rows are written and the outage windows.
+struct Options {
+    states: usize,
+    aids: Aids,
+    rows: Rows,
+    outages: Option<Outages>,
 }
 
-/// The number of states, the integrator's config and the aids from the config dict (missing
-/// keys take the defaults of [`IntegratorConfig::new`] and of the docs of [`integrate`]).
+/// The options from the config dict (missing keys take the defaults of
+/// [`IntegratorConfig::new`], [`Aids::default`] and of the docs of [`integrate`]).
 fn options(
     py: Python<'_>,
     d: Option<&Bound<'_, PyDict>>,
     config: &mut IntegratorConfig,
-) -> PyResult<(usize, Aids)> {
+) -> PyResult<Options> {
     let empty = PyDict::new(py);
     let d = d.unwrap_or(&empty);
     unknown_keys(py, "config", d, &CONFIG_KEYS)?;
@@ -88,29 +88,33 @@ fn options(
     if let Some(v) = get(d, "max_lag")? {
         config.max_lag = v;
     }
+    let default = Aids::default();
     let aids = Aids {
-        zupt: get(d, "zupt")?.unwrap_or(false),
-        rest_window: get(d, "rest_window")?.unwrap_or(1.0),
-        zupt_sigma: get(d, "zupt_sigma")?.unwrap_or(0.01),
+        zupt: get(d, "zupt")?.unwrap_or(default.zupt),
+        rest_window: get(d, "rest_window")?.unwrap_or(default.rest_window),
+        zupt_sigma: get(d, "zupt_sigma")?.unwrap_or(default.zupt_sigma),
         zaru_sigma: get(d, "zaru_sigma")?,
-        nhc: get(d, "nhc")?.unwrap_or(false),
-        nhc_sigma: get(d, "nhc_sigma")?.unwrap_or(0.05),
-        interval: get(d, "aid_interval")?.unwrap_or(1.0),
+        nhc: get(d, "nhc")?.unwrap_or(default.nhc),
+        nhc_sigma: get(d, "nhc_sigma")?.unwrap_or(default.nhc_sigma),
+        interval: get(d, "aid_interval")?.unwrap_or(default.interval),
     };
-    let positive = [
-        ("rest_window", aids.rest_window),
-        ("zupt_sigma", aids.zupt_sigma),
-        ("zaru_sigma", aids.zaru_sigma.unwrap_or(1.0)),
-        ("nhc_sigma", aids.nhc_sigma),
-        ("aid_interval", aids.interval),
-    ];
-    for (arg, v) in positive {
-        if !(v.is_finite() && v > 0.0) {
-            let e = Error::invalid(arg, format!("must be positive and finite, got {v}"));
-            return Err(to_py(py, &e));
-        }
-    }
-    Ok((states, aids))
+    let rows = match get::<f64>(d, "output_interval")? {
+        Some(dt) => Rows::Every(dt),
+        None => Rows::AtUpdates,
+    };
+    let outages = match get::<String>(d, "outages")? {
+        Some(text) => Some(
+            text.parse::<Outages>()
+                .map_err(|e| to_py(py, &Error::invalid("outages", e.to_string())))?,
+        ),
+        None => None,
+    };
+    Ok(Options {
+        states,
+        aids,
+        rows,
+        outages,
+    })
 }
 
 fn array<'py, const K: usize>(
@@ -137,14 +141,16 @@ fn array<'py, const K: usize>(
 /// `propagation_interval` \[s\] (1), `gate_probability` (0.9999), `max_lag` \[s\] (0.5),
 /// `zupt` (false; ZUPT and ZARU when the rest detector sees rest), `rest_window` \[s\] (1),
 /// `zupt_sigma` \[m/s\] (0.01), `zaru_sigma` \[rad/s\] (the gyros' per-sample noise), `nhc`
-/// (false), `nhc_sigma` \[m/s\] (0.05), `aid_interval` \[s\] (1). `nav_config` and
-/// `calibration` are the navigator's dicts (as `navigate`).
+/// (false), `nhc_sigma` \[m/s\] (0.05), `aid_interval` \[s\] (1), `output_interval` \[s\]
+/// (none: a row after every epoch with updates; given: a row at that interval, inside outages
+/// too), `outages` (`"START:LENGTH:EVERY"` seconds: the GNSS removed in those windows).
+/// `nav_config` and `calibration` are the navigator's dicts (as `navigate`).
 ///
-/// Returns a dict: per update epoch `t` `(k,)`, `state` `(k, 11)`, `sigma` `(k, 9)`,
+/// Returns a dict: per row `t` `(k,)`, `state` `(k, 11)`, `sigma` `(k, 9)`,
 /// `sensors` `(k, 12)` (gyro bias \[rad/s\], accel bias \[m/s²\], gyro and accel scale
 /// factors) and `sensor_sigma` (NaN for a state the filter does not have); `innovations`
 /// `(r, 8)`: `t, kind (0 GNSS position, 1 GNSS velocity, 2 zero velocity, 3 zero rate, 4
-/// non-holonomic), innovation (3, NaN-padded), nis, dof, accepted`; `accepted`, `rejected`,
+/// non-holonomic: `Measurement::code`), innovation (3, NaN-padded), nis, dof, accepted`; `accepted`, `rejected`,
 /// `gnss_used`, `states`; with `smooth`, `smoothed_state`, `smoothed_sigma`,
 /// `smoothed_sensors`, `smoothed_sensor_sigma` at the same epochs.
 #[pyfunction]
@@ -170,7 +176,12 @@ pub fn integrate<'py>(
     smooth: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut filter_config = IntegratorConfig::new(spec(errors, initial_sigma)?);
-    let (states, aids) = options(py, config, &mut filter_config)?;
+    let Options {
+        states,
+        aids,
+        rows: output_rows,
+        outages,
+    } = options(py, config, &mut filter_config)?;
     if let Some(l) = lever_arm {
         filter_config.sensors.gnss_lever_arm = Vector3::from(l);
     }
@@ -207,6 +218,8 @@ pub fn integrate<'py>(
         compensation: compensation_from_dict(py, calibration)?,
         config: filter_config,
         aids,
+        rows: output_rows,
+        outages,
         smooth,
     };
     let (out, smoothed) = py

@@ -145,6 +145,9 @@ pub struct Integrator<const N: usize, S = NoEpochs> {
     /// The product of the propagations since the last epoch.
     phi_since_epoch: SMatrix<f64, N, N>,
     open: Option<OpenEpoch<N>>,
+    /// Epochs opened so far (the open one included).
+    epochs: usize,
+    spec: ErrorSpec,
     sink: S,
 }
 
@@ -225,6 +228,8 @@ where
             t_update: initial.t,
             phi_since_epoch: SMatrix::identity(),
             open: None,
+            epochs: 0,
+            spec: config.spec,
             sink,
         })
     }
@@ -286,19 +291,45 @@ where
             ));
         }
         let lin = m.linearize::<N>(&self.layout, &self.estimate(), t_nav)?;
-        if self.open.is_none() {
-            if self.acc.duration() > 0.0 {
-                self.propagate()?;
-            }
-            self.open = Some(OpenEpoch {
-                t: t_nav,
-                x_prior: self.filter.x,
-                p_prior: self.filter.p,
-                phi: self.phi_since_epoch,
-            });
-            self.phi_since_epoch = SMatrix::identity();
-        }
+        self.open_epoch()?;
         self.filter.update(&lin)
+    }
+
+    /// Open an epoch at the navigator's last update unless one is open: the covariance
+    /// propagated to that time and the prior recorded. [`Integrator::update`] does it before
+    /// its first update; a caller that wants the covariance (and a smoother epoch) at a time
+    /// without a measurement calls it alone — the epoch then closes without any change to
+    /// the navigator.
+    ///
+    /// # Errors
+    /// Those of [`Process::discretize`] naming the field of the means.
+    pub fn open_epoch(&mut self) -> Result<()> {
+        if self.open.is_some() {
+            return Ok(());
+        }
+        if self.acc.duration() > 0.0 {
+            self.propagate()?;
+        }
+        self.open = Some(OpenEpoch {
+            t: self.t_update,
+            x_prior: self.filter.x,
+            p_prior: self.filter.p,
+            phi: self.phi_since_epoch,
+        });
+        self.phi_since_epoch = SMatrix::identity();
+        self.epochs += 1;
+        Ok(())
+    }
+
+    /// Epochs opened so far (the open one included): one more than the index of the last
+    /// epoch the sink has received or will receive.
+    pub fn epochs(&self) -> usize {
+        self.epochs
+    }
+
+    /// The error specification the filter was built from (`Q`, the initial sigmas).
+    pub fn spec(&self) -> &ErrorSpec {
+        &self.spec
     }
 
     /// Zero velocity and zero angular rate at the navigator's last update, one-sigmas

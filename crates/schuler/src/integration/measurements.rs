@@ -116,18 +116,37 @@ impl Measurement {
         }
     }
 
+    /// The kind's code, 0 to 7 in the order of the variants (GNSS position, GNSS velocity,
+    /// zero velocity, zero rate, non-holonomic, odometer speed, height, heading): the index
+    /// of [`Measurement::NAMES`] and the `kind` of the innovation arrays.
+    pub fn code(&self) -> usize {
+        match self {
+            Measurement::GnssPosition { .. } => 0,
+            Measurement::GnssVelocity { .. } => 1,
+            Measurement::ZeroVelocity { .. } => 2,
+            Measurement::ZeroRate { .. } => 3,
+            Measurement::NonHolonomic { .. } => 4,
+            Measurement::OdometerSpeed { .. } => 5,
+            Measurement::Height { .. } => 6,
+            Measurement::Heading { .. } => 7,
+        }
+    }
+
+    /// The names of the kinds, by [`Measurement::code`].
+    pub const NAMES: [&'static str; 8] = [
+        "gnss_position",
+        "gnss_velocity",
+        "zero_velocity",
+        "zero_rate",
+        "non_holonomic",
+        "odometer_speed",
+        "height",
+        "heading",
+    ];
+
     /// A short name (`gnss_position`, `zero_velocity`, ...).
     pub fn name(&self) -> &'static str {
-        match self {
-            Measurement::GnssPosition { .. } => "gnss_position",
-            Measurement::GnssVelocity { .. } => "gnss_velocity",
-            Measurement::ZeroVelocity { .. } => "zero_velocity",
-            Measurement::ZeroRate { .. } => "zero_rate",
-            Measurement::NonHolonomic { .. } => "non_holonomic",
-            Measurement::OdometerSpeed { .. } => "odometer_speed",
-            Measurement::Height { .. } => "height",
-            Measurement::Heading { .. } => "heading",
-        }
+        Self::NAMES[self.code()]
     }
 
     /// The linearisation at `est` of the navigator's update at `t_nav` \[s\]: the model of the

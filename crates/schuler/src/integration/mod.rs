@@ -18,7 +18,10 @@
 //! * [`init`]: in-motion initialisation for sensors that cannot gyrocompass (level and heading
 //!   from the specific force and the GNSS velocity once moving);
 //! * [`rest`]: [`rest::RestDetector`], detection of rest from the IMU for ZUPT and ZARU;
-//! * [`smoother`]: the Rauch-Tung-Striebel backward pass.
+//! * [`smoother`]: the Rauch-Tung-Striebel backward pass;
+//! * [`session`]: [`Session`], one run over a stream: the integrator, the rest detector, the
+//!   aids' schedule, outage windows and the measurements merged in time, with rows at the
+//!   updates or at a fixed interval (what the bindings and the pipeline run).
 //!
 //! The states, the process model, the measurement models with their `H`, the gate, the
 //! feedback and what is measured: `docs/derivations/integration.md`.
@@ -30,6 +33,7 @@ pub mod integrator;
 pub mod measurements;
 pub mod process;
 pub mod rest;
+pub mod session;
 pub mod smoother;
 pub mod states;
 
@@ -37,4 +41,5 @@ pub use chi_square::{chi_square_cdf, chi_square_quantile};
 pub use filter::{Filter, Gate, UpdateOutcome};
 pub use integrator::{Integrator, IntegratorConfig};
 pub use measurements::{Linearized, Measurement};
+pub use session::{Aids, MeasurementSource, Rows, Session, SessionOutput, SliceSource, Timed};
 pub use states::{Block, Estimate, SensorEstimates, StateLayout};
