@@ -286,11 +286,11 @@ def test_nhc_bridges_an_outage(runs):
 
 def test_rows_at_a_fixed_interval_cover_the_outages(runs):
     """``output_interval`` gives a row every 0.5 s, inside the outages of ``outages`` too
-    (``"60:40:100"``: no GNSS in 60-100 s, 160-200 s and 260 s to the end). Over the seeds, against the exact
-    truth: the rows are on the 0.5 s grid; inside the outages the horizontal sigma grows and
-    the errors stay within 3 sigma per axis in at least 95 % of the rows; the fixes inside the
-    windows are not used; the smoothed error inside the outages is smaller than the forward
-    one (the smoother bridges the gap from both ends)."""
+    (``"60:40:100"``: no GNSS in 60-100 s, 160-200 s and 260 s to the end). Over the seeds,
+    against the exact truth: the rows are on the 0.5 s grid; inside the outages the horizontal
+    sigma grows and the errors stay within 3 sigma per axis in at least 95 % of the rows; the
+    fixes inside the windows are not used; the smoothed error inside the outages is smaller
+    than the forward one (the smoother bridges the gap from both ends)."""
     within, forward, smoothed = [], [], []
     for seed, (s, _) in enumerate(runs[:3]):
         r = run_filter(s, seed=seed, output_interval=0.5, outages="60:40:100", smooth=True)
@@ -312,7 +312,8 @@ def test_rows_at_a_fixed_interval_cover_the_outages(runs):
     share = np.mean(within, axis=0)
     f, m = np.sqrt(np.mean(forward)), np.sqrt(np.mean(smoothed))
     print(
-        f"in outages: within 3 sigma {np.round(share, 3)}; RMS forward {f:.2f} m, smoothed {m:.2f} m"
+        f"in outages: within 3 sigma {np.round(share, 3)};",
+        f"RMS forward {f:.2f} m, smoothed {m:.2f} m",
     )
     assert np.all(share > 0.95), share
     assert m < 0.5 * f
