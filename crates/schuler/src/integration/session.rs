@@ -14,13 +14,13 @@
 //! outcome goes to the output as well ([`SessionOutput::innovation`]) and into the counts
 //! ([`Session::counts`]).
 
-use nalgebra::SMatrix;
+use nalgebra::{Matrix3, SMatrix};
 
 use super::filter::UpdateOutcome;
 use super::integrator::{EpochSink, Integrator};
 use super::measurements::Measurement;
 use super::rest::{RestConfig, RestDetector};
-use super::states::{ned_scale, Block, Estimate, StateLayout, ACCEL_BIAS, GYRO_BIAS};
+use super::states::{ned_scale, Block, Estimate, StateLayout, ACCEL_BIAS, ATTITUDE, GYRO_BIAS};
 use crate::analysis::outages::Outages;
 use crate::earth::{normal_gravity, WGS84};
 use crate::error::{Error, Result, Row as ErrorRow};
@@ -148,6 +148,11 @@ impl<const N: usize> Row<'_, N> {
         nav_sigma(self.p, &self.estimate.nav)
     }
 
+    /// One-sigmas of roll, pitch and heading \[rad\] ([`euler_sigma`]).
+    pub fn euler_sigma(&self) -> [f64; 3] {
+        euler_sigma(self.p, &self.estimate.nav)
+    }
+
     /// The gyro bias \[rad/s\], accel bias \[m/s²\], gyro and accel scale factors \[-\] and
     /// their one-sigmas (NaN for a state the layout does not have).
     pub fn sensors(&self) -> ([f64; 12], [f64; 12]) {
@@ -163,6 +168,37 @@ pub fn nav_sigma<const N: usize>(p: &SMatrix<f64, N, N>, s: &NavState) -> [f64; 
         let scale = if k < 3 { d[k].abs() } else { 1.0 };
         scale * p[(k, k)].max(0.0).sqrt()
     })
+}
+
+/// The Jacobian of roll, pitch and heading (in that order) with respect to the attitude
+/// error `φ` (`C_b^n(computed) = (I - [φ×]) C_b^n(true)`) at `heading` and `pitch` \[rad\]:
+/// a small rotation `ε` of the body in the navigation frame changes the ZYX Euler angles by
+/// `ε = [ψ̂, R_z(ψ) ŷ, R_z(ψ) R_y(θ) x̂] (δψ, δθ, δγ)`, and the error `φ` is the rotation
+/// `ε = -φ`. Singular at pitch ±90° (entries infinite there).
+pub fn euler_jacobian(heading: f64, pitch: f64) -> Matrix3<f64> {
+    let (s, c) = heading.sin_cos();
+    let (cos_pitch, tan_pitch) = (pitch.cos(), pitch.tan());
+    -Matrix3::new(
+        c / cos_pitch,
+        s / cos_pitch,
+        0.0,
+        -s,
+        c,
+        0.0,
+        c * tan_pitch,
+        s * tan_pitch,
+        1.0,
+    )
+}
+
+/// One-sigmas of roll, pitch and heading \[rad\] of the covariance `p` at `s`: the
+/// covariance of `φ` through [`euler_jacobian`].
+pub fn euler_sigma<const N: usize>(p: &SMatrix<f64, N, N>, s: &NavState) -> [f64; 3] {
+    let (heading, pitch, _) = s.heading_pitch_roll();
+    let j = euler_jacobian(heading, pitch);
+    let p_phi: Matrix3<f64> = p.fixed_view::<3, 3>(ATTITUDE, ATTITUDE).into_owned();
+    let cov = j * p_phi * j.transpose();
+    std::array::from_fn(|k| cov[(k, k)].max(0.0).sqrt())
 }
 
 /// The sensor estimates of `est` (gyro bias, accel bias, gyro scale, accel scale) and their
