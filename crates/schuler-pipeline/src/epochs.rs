@@ -59,7 +59,7 @@ pub enum EpochFileError {
 
 /// A path removed when dropped (the temporary file).
 #[derive(Debug)]
-struct TempPath(PathBuf);
+pub(crate) struct TempPath(pub(crate) PathBuf);
 
 impl Drop for TempPath {
     fn drop(&mut self) {
@@ -69,6 +69,28 @@ impl Drop for TempPath {
 
 /// Distinguishes the stores of one process.
 static NEXT_STORE: AtomicU64 = AtomicU64::new(0);
+
+/// A new file `schuler-<what>-<pid>-<n>.bin` in `dir` that did not exist before, open for
+/// reading and writing, removed when the path is dropped.
+pub(crate) fn create_temp(dir: &Path, what: &str) -> Result<(TempPath, File), EpochFileError> {
+    let mut attempts = 0;
+    loop {
+        let n = NEXT_STORE.fetch_add(1, Ordering::Relaxed);
+        let path = dir.join(format!("schuler-{what}-{}-{n}.bin", std::process::id()));
+        match OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(file) => return Ok((TempPath(path), file)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempts < 100 => {
+                attempts += 1;
+            }
+            Err(source) => return Err(EpochFileError::Io { path, source }),
+        }
+    }
+}
 
 /// The forward pass's side: epochs appended to a new temporary file. See the [crate
 /// docs](crate#the-smoothers-epochs-on-disk) for the layout.
@@ -90,23 +112,7 @@ impl<const N: usize> EpochStore<N> {
     /// directory is small or held in memory): a file `schuler-epochs-<pid>-<n>.bin` that did
     /// not exist before.
     pub fn create_in(dir: &Path) -> Result<Self, EpochFileError> {
-        let mut attempts = 0;
-        let (path, file) = loop {
-            let n = NEXT_STORE.fetch_add(1, Ordering::Relaxed);
-            let path = dir.join(format!("schuler-epochs-{}-{n}.bin", std::process::id()));
-            match OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create_new(true)
-                .open(&path)
-            {
-                Ok(file) => break (TempPath(path), file),
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempts < 100 => {
-                    attempts += 1;
-                }
-                Err(source) => return Err(EpochFileError::Io { path, source }),
-            }
-        };
+        let (path, file) = create_temp(dir, "epochs")?;
         let mut store = EpochStore {
             file: BufWriter::new(file),
             len: 0,
@@ -315,7 +321,7 @@ impl<const N: usize> StoredEpochs<N> {
 }
 
 /// Read into `bytes` from `offset` until it is full or the file ends; the bytes read.
-fn read_up_to(file: &mut File, offset: u64, bytes: &mut [u8]) -> std::io::Result<usize> {
+pub(crate) fn read_up_to(file: &mut File, offset: u64, bytes: &mut [u8]) -> std::io::Result<usize> {
     file.seek(SeekFrom::Start(offset))?;
     let mut got = 0;
     while got < bytes.len() {

@@ -55,6 +55,10 @@ pub enum PipelineError {
         /// Samples at or before `t0`.
         skipped: usize,
     },
+    /// The smoother's temporary files failed (the disk is full, the file changed under the
+    /// run), or the smoother refused an epoch.
+    #[error(transparent)]
+    Epochs(#[from] crate::EpochFileError),
     /// The progress callback asked to stop (Ctrl-C); the rows navigated before are written.
     #[error("stopped by the caller")]
     Stopped,
