@@ -30,8 +30,14 @@ use crate::{EpochFileError, EpochStore, PipelineError, Progress, DEFAULT_BLOCK_R
 /// The GNSS position NIS per degree of freedom above which the summary warns.
 pub const NIS_WARNING: f64 = 3.0;
 
-/// [`Measurement::code`](schuler::integration::Measurement::code) of a GNSS position (the first variant).
+/// The share of GNSS updates rejected by the gate above which the summary warns (a
+/// consistent filter's gate of probability 0.9999 rejects one in ten thousand).
+pub const REJECTED_WARNING: f64 = 0.01;
+
+/// [`Measurement::code`](schuler::integration::Measurement::code) of a GNSS position and of
+/// a GNSS velocity (the first two variants).
 const GNSS_POSITION: usize = 0;
+const GNSS_VELOCITY: usize = 1;
 
 /// Everything an `integrate` run needs, as plain values (SI and radians; the file formats
 /// are [`schuler_io`]'s).
@@ -542,17 +548,17 @@ fn warnings(
         );
     }
     let c = &summary.counts;
-    let k = GNSS_POSITION;
-    let nis = c.nis_per_dof(k);
-    if nis > NIS_WARNING || c.rejected[k] > c.accepted[k] {
-        out.push(format!(
-            "the GNSS positions' mean NIS per degree of freedom is {nis:.1} (about 1 when \
-             consistent) and the gate rejected {} of {}: the innovations contradict the fixes' \
-             sigmas, the lever arm or the time offset: check --lever-arm, --gnss-time-offset, \
-             --gnss-sigma",
-            c.rejected[k],
-            c.rejected[k] + c.accepted[k]
-        ));
+    for (k, what) in [(GNSS_POSITION, "positions"), (GNSS_VELOCITY, "velocities")] {
+        let (nis, rejected) = (c.nis_per_dof(k), c.rejected[k]);
+        let total = rejected + c.accepted[k];
+        if nis > NIS_WARNING || rejected as f64 > REJECTED_WARNING * total as f64 {
+            out.push(format!(
+                "the GNSS {what}' mean NIS per degree of freedom is {nis:.1} (about 1 when \
+                 consistent) and the gate rejected {rejected} of {total}: the innovations \
+                 contradict the fixes' sigmas, the lever arm or the time offset: check \
+                 --lever-arm, --gnss-time-offset, --gnss-sigma"
+            ));
+        }
     }
     out
 }

@@ -103,7 +103,9 @@ pub use epochs::{
 };
 pub use error::PipelineError;
 pub use flags::{FlagCount, FlagSummary};
-pub use integrate::{integrate_file, IntegrateJob, IntegrateSummary, NIS_WARNING};
+pub use integrate::{
+    integrate_file, IntegrateJob, IntegrateSummary, NIS_WARNING, REJECTED_WARNING,
+};
 pub use integrate_inputs::GnssSigma;
 pub use integrate_output::{integrate_columns, INNOVATION_COLUMNS, SIGMA_COLUMNS, UPDATED_COLUMN};
 pub use navigate::{navigate_file, rate_model_named, NavigateJob, Progress, DEFAULT_BLOCK_ROWS};

@@ -3,6 +3,8 @@
 //! process's memory figures.
 #![allow(dead_code)]
 
+pub mod drive;
+
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::ops::ControlFlow;
