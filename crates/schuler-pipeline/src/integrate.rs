@@ -132,6 +132,8 @@ impl IntegrateJob {
 /// What a finished `integrate` run reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntegrateSummary {
+    /// The filter's number of states (15, or 21 with the scale factors).
+    pub states: usize,
     /// Samples pushed through the filter (after the initial time).
     pub samples: u64,
     /// Rows written to the navigation CSV (and to the smoothed one).
@@ -497,6 +499,7 @@ fn forward<const N: usize, S: EpochSink<N>>(
     writer.finish()?;
     Ok(Forward {
         summary: IntegrateSummary {
+            states: N,
             samples: counts.samples,
             rows,
             gnss_used,

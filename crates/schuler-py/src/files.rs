@@ -209,6 +209,13 @@ pub fn file_columns<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("rates", schuler_io::RATE_COLUMNS.to_vec())?;
     d.set_item("counts", schuler_io::COUNT_COLUMNS.to_vec())?;
     d.set_item("navigation", schuler_io::NAV_COLUMNS.to_vec())?;
+    for (key, scales) in [("integrate", true), ("integrate_15", false)] {
+        let mut columns: Vec<String> =
+            (schuler_io::NAV_COLUMNS.iter().map(|c| c.to_string())).collect();
+        columns.extend(schuler_pipeline::integrate_columns(scales));
+        d.set_item(key, columns)?;
+    }
+    d.set_item("innovations", schuler_pipeline::INNOVATION_COLUMNS.to_vec())?;
     Ok(d)
 }
 

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use schuler_pipeline::{
     kind_name, navigate_file as run, Aiding, AltitudeSeries, EsgSeries, FlagSummary, NavigateJob,
-    Parameters, PipelineError, RunSummary, DEFAULT_BLOCK_ROWS,
+    Parameters, PipelineError, Progress, RunSummary, DEFAULT_BLOCK_ROWS,
 };
 
 use crate::errors::{io_error, to_py};
@@ -87,11 +87,24 @@ pub fn navigate_file<'py>(
         parameters,
         block_rows,
     };
+    let summary = run_job(py, progress, |report| run(&job, report))?;
+    summary_dict(py, &summary)
+}
+
+/// Run a file job with the GIL released: `job` gets the callback to call after every block,
+/// which calls `progress(rows, bytes, total_bytes)` (if any) and checks for Ctrl-C; either's
+/// exception stops the run and is raised (the rows so far stay in the output as whole
+/// lines). The job's own errors as [`python_error`].
+pub(crate) fn run_job<T: Send>(
+    py: Python<'_>,
+    progress: Option<Bound<'_, PyAny>>,
+    job: impl FnOnce(&mut dyn FnMut(&Progress) -> ControlFlow<()>) -> Result<T, PipelineError> + Send,
+) -> PyResult<T> {
     let progress = progress.map(Bound::unbind);
     // What stopped the run from Python: the callback's exception, or KeyboardInterrupt.
     let mut raised: Option<PyErr> = None;
     let outcome = py.detach(|| {
-        run(&job, |p| {
+        job(&mut |p: &Progress| {
             Python::attach(|py| {
                 let called = match &progress {
                     Some(callback) => callback
@@ -111,7 +124,7 @@ pub fn navigate_file<'py>(
         })
     });
     match outcome {
-        Ok(summary) => summary_dict(py, &summary),
+        Ok(value) => Ok(value),
         Err(PipelineError::Stopped) => Err(raised
             .take()
             .unwrap_or_else(|| PyRuntimeError::new_err("the run stopped without its error"))),
@@ -122,7 +135,7 @@ pub fn navigate_file<'py>(
 /// The exception of a failed run: the reader's and writer's as `FileFormatError`, the core's
 /// as its `SchulerError` subclass (a sample's with the file's `path` and `row`), unusable
 /// options as `ValueError`.
-fn python_error(py: Python<'_>, e: PipelineError) -> PyErr {
+pub(crate) fn python_error(py: Python<'_>, e: PipelineError) -> PyErr {
     match e {
         PipelineError::Io(e) => io_error(py, &e),
         PipelineError::Nav { path, line, error } => nav_error(py, &error, &path, line),

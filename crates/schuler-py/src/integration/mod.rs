@@ -26,6 +26,7 @@ use crate::convert::{rows, unknown_keys};
 use crate::errors::to_py;
 use crate::navigation::{compensation_from_dict, config_from_dict, get, state_from_array};
 
+mod file;
 mod inputs;
 mod run;
 
@@ -255,5 +256,6 @@ pub fn integrate<'py>(
 /// Register the function on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
+    m.add_function(wrap_pyfunction!(file::integrate_file, m)?)?;
     Ok(())
 }
