@@ -5,7 +5,7 @@ Matrices travel as 9 numbers row-major, quaternions as 4 numbers scalar first.
 """
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, TypedDict, final
 
 import numpy as np
@@ -90,6 +90,7 @@ __all__ = [
     "read_imu_arrays",
     "write_table_csv",
     "integrate",
+    "integrate_file",
     "inertial_frame_alignment",
     "fine_alignment",
     "known_answer_test",
@@ -420,6 +421,19 @@ def integrate(
     nav_config: dict[str, object] | None = None,
     calibration: dict[str, object] | None = None,
     smooth: bool = False,
+) -> dict[str, Any]: ...
+
+# The integrate file job (crates/schuler-py/src/integration/file.rs). Job keys: imu, gnss,
+# output (paths); smoothed_output (with smooth=True only), innovations_output, odometer, baro
+# (paths or None); read (as navigate_file's); gnss_sigma ([h, v] or [h, v, vel] or None);
+# gnss_time_offset [s]; odometer_sigma, baro_sigma; initial (11 or None); initial_sigma (9);
+# errors (sensor-model dict); lever_arm (3); config (as integrate's); nav_config;
+# calibration; smooth; block_rows. Summary keys: samples, rows, gnss_used, gnss_in_outages,
+# updates ({kind: {accepted, rejected, nis_per_dof}}), warnings, final (11), sensors (12),
+# sensor_sigma (12), seconds ({forward, smooth}), states.
+def integrate_file(
+    job: Mapping[str, object],
+    progress: Callable[[int, int, int | None], None] | None = None,
 ) -> dict[str, Any]: ...
 def inertial_frame_alignment(
     dtheta: _A, dv: _A, dt: float, lat: float, h: float, arw: float, vrw: float

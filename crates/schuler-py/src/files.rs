@@ -200,8 +200,10 @@ fn write_table_csv(
 
 /// Register the functions of this module.
 /// The contract's file columns, from the readers and writers themselves: `increments`,
-/// `rates`, `counts` (the three IMU CSV layouts) and `navigation` (the navigation CSV's first
-/// ten columns), each a list of names in order.
+/// `rates`, `counts` (the three IMU CSV layouts), `navigation` (the navigation CSV's first
+/// ten columns), `integrate` and `integrate_15` (the integrated navigation CSV of the 21- and
+/// the 15-state filter: the ten, one-sigmas, sensor errors and their sigmas, `updated`) and
+/// `innovations` (the innovations CSV), each a list of names in order.
 #[pyfunction]
 pub fn file_columns<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
