@@ -39,6 +39,26 @@
 //! flags of the samples of each update (a spike, known one sample late, is on the row of its
 //! own sample, except for the last sample of a block: then on the next row).
 //!
+//! ## `integrate`: an IMU file and its GNSS file through the filter
+//!
+//! [`integrate_file`] runs an [`IntegrateJob`]: the loosely coupled filter
+//! ([`schuler::integration::Session`], 15 or 21 states) over the IMU file, read in blocks on
+//! the reader thread as for `navigate`, with the measurements of the GNSS file (and optional
+//! odometer and barometer files, read whole with [`schuler_io`]: they are small) applied in
+//! time order. It writes, on the writer thread, the navigation CSV of the IMU point (the
+//! contract's ten columns, then [`integrate_columns`]: one-sigmas, the sensor errors in deg/h,
+//! µg and ppm with their sigmas, [`UPDATED_COLUMN`]), the innovations CSV
+//! ([`INNOVATION_COLUMNS`], one line per update) and returns an [`IntegrateSummary`] (counts
+//! per kind, NIS, warnings, final state and sensor estimates, wall times).
+//!
+//! With a smoothed output, the forward pass appends its epochs to an [`EpochStore`] and each
+//! row's pre-feedback nominal (48 numbers) to a second temporary file; the Rauch-Tung-Striebel
+//! pass then reads both from the last, corrects each row's nominal by its epoch's smoothed
+//! error state and appends the row to a third temporary file, which is read backwards into the
+//! smoothed CSV. **Memory** is a few blocks and three 1 MiB read buffers whatever the
+//! recording's length; the disk holds about 4 kB (15 states) or 8 kB (21) per epoch plus 0.4
+//! kB per row, beside the smoothed CSV, removed at the end or on an error.
+//!
 //! ## Errors and stops
 //!
 //! Nothing panics on bad input: every failure is a [`PipelineError`] naming what failed
@@ -75,9 +95,8 @@
 //!
 //! The three threads are generic over the job's blocks (`threads.rs`): a job brings its input
 //! block (filled on the reader thread), its stage (on the calling thread) and its output block
-//! (written on the writer thread). `navigate` is the first; a job that also reads a second
-//! file (GNSS fixes for a filter) and writes two outputs fits beside it with its own block
-//! types and the same threads.
+//! (written on the writer thread). `navigate` is the first; `integrate` reads a second file
+//! (GNSS fixes) and writes three outputs with its own output block and the same threads.
 
 #![deny(missing_docs)]
 
