@@ -6,24 +6,23 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use nalgebra::Vector3;
 use schuler::analysis::outages::Outages;
 use schuler::integration::integrator::EpochSink;
 use schuler::integration::session::{sensor_rows, Counts};
 use schuler::integration::smoother::SmootherEpoch;
 use schuler::integration::{Aids, Block, Integrator, IntegratorConfig, Rows, Session, SliceSource};
-use schuler::navigation::{Compensation, NavConfig, NavState, RateIncrements, RateModel, Sample};
+use schuler::navigation::{Compensation, NavConfig, NavState, RateModel, Sample};
 use schuler_io::{GnssReadOptions, ImuFormat, ImuKind, ImuReader, NavWriter, ReadOptions, Warning};
 
-use crate::columns::state_of_row;
 use crate::integrate_inputs::{self as inputs, GnssSigma, Measurements};
 use crate::integrate_output::{
     integrate_columns, io_error, Collect, InnovationWriter, IntegrateOutput, NOMINAL_WIDTH,
     UPDATED_COLUMN,
 };
 use crate::integrate_smooth::smooth_to_csv;
+use crate::navigate::open_imu;
 use crate::records::RowFile;
-use crate::stage::ImuInput;
+use crate::stage::{ImuInput, Increments};
 use crate::threads::run_threads;
 use crate::{EpochFileError, EpochStore, PipelineError, Progress, DEFAULT_BLOCK_ROWS};
 
@@ -233,23 +232,7 @@ fn run<const N: usize>(
         inputs::barometer(path, job.baro_sigma, &mut measurements)?;
     }
     measurements.sort();
-    let mut options = job.read;
-    let stored = job.compensation.calibration();
-    options.gyro_quantum = stored.gyro_quantum.map(Into::into).or(options.gyro_quantum);
-    options.accel_quantum = stored
-        .accel_quantum
-        .map(Into::into)
-        .or(options.accel_quantum);
-    let reader = ImuReader::open(&job.imu, &options)?;
-    let initial = match (job.initial, reader.initial()) {
-        (Some(s), _) => s,
-        (None, Some(row)) => state_of_row(row),
-        (None, None) => {
-            return Err(PipelineError::NoInitialState {
-                path: job.imu.clone(),
-            })
-        }
-    };
+    let (reader, initial) = open_imu(&job.imu, &job.read, &job.compensation, job.initial)?;
     let mut nominal = None;
     let started = Instant::now();
     let (forward, nominal, store) = match &job.smoothed_output {
@@ -330,11 +313,8 @@ struct Stage<'m, const N: usize, S: EpochSink<N>> {
     rows: Rows,
     outages: Option<Outages>,
     source: SliceSource<'m>,
-    rates: RateIncrements,
-    kind: ImuKind,
-    t0: f64,
+    increments: Increments,
     t_last: f64,
-    skipped: usize,
     scales: bool,
     smoothing: bool,
     innovations: bool,
@@ -359,23 +339,15 @@ impl<const N: usize, S: EpochSink<N>> Stage<'_, N, S> {
         };
         for k in 0..block.len() {
             let (t, line) = (block.t[k], block.rows[k]);
-            let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
-            if t <= self.t0 {
-                self.skipped += 1;
-                if self.kind == ImuKind::Rates {
-                    self.rates.observe(t, &gyro, &accel);
-                }
+            let Some((dtheta, dv)) = self.increments.of(t, &block.gyro[k], &block.accel[k]) else {
                 continue;
-            }
-            let (dtheta, dv) = match self.kind {
-                ImuKind::Rates => self.rates.increments(t, &gyro, &accel),
-                _ => (gyro, accel),
             };
             if self.session.is_none() {
                 // The sampling interval of the rest detector: the mean over what this block
                 // holds after the initial time (the batch call's over the whole record).
-                let n = (k..block.len()).filter(|&j| block.t[j] > self.t0).count();
-                let dt = (block.t[block.len() - 1] - self.t0) / n.max(1) as f64;
+                let t0 = self.increments.t0;
+                let n = (k..block.len()).filter(|&j| block.t[j] > t0).count();
+                let dt = (block.t[block.len() - 1] - t0) / n.max(1) as f64;
                 let integ = self
                     .pending
                     .take()
@@ -420,11 +392,8 @@ fn forward<const N: usize, S: EpochSink<N>>(
         rows: job.rows,
         outages: job.outages,
         source: SliceSource::new(&measurements.items, initial.t),
-        rates: RateIncrements::new(job.rate_model, initial.t),
-        kind,
-        t0: initial.t,
+        increments: Increments::new(job.rate_model, kind, initial.t),
         t_last: initial.t,
-        skipped: 0,
         scales,
         smoothing: nominal.is_some(),
         innovations: innovations.is_some(),
@@ -474,11 +443,12 @@ fn forward<const N: usize, S: EpochSink<N>>(
     flushed?;
     let Stage {
         session,
-        skipped,
+        increments,
         t_last,
         gnss_used,
         ..
     } = stage;
+    let skipped = increments.skipped;
     let Some(mut session) = session else {
         return Err(PipelineError::NoSample {
             path: job.imu.clone(),

@@ -1,17 +1,15 @@
 //! The `navigate` job: an IMU file in, the navigation CSV out ([`navigate_file`]).
 
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use schuler::navigation::{
-    Compensation, NavConfig, NavState, Navigator, RateIncrements, RateModel,
-};
+use schuler::navigation::{Compensation, NavConfig, NavState, Navigator, RateModel};
 use schuler_io::{ImuReader, NavWriter, ReadOptions};
 
 use crate::columns::{state_of_row, Parameters, FLAGS_COLUMN};
 use crate::flags::{check_block, stream_checker, FlagStage};
 use crate::series::{Aiding, AidingCursor};
-use crate::stage::{ImuInput, NavOutput, NavStage};
+use crate::stage::{ImuInput, Increments, NavOutput, NavStage};
 use crate::threads::run_threads;
 use crate::{PipelineError, RunSummary};
 
@@ -93,6 +91,35 @@ pub fn rate_model_named(name: &str) -> Result<RateModel, PipelineError> {
     }
 }
 
+/// The IMU file at `path` opened with `read` (pulse quanta stored in the compensation's
+/// calibration override the options': they are the instrument's) and the initial state:
+/// `initial`, or the file header's (PSINS files carry one).
+pub(crate) fn open_imu(
+    path: &Path,
+    read: &ReadOptions,
+    compensation: &Compensation,
+    initial: Option<NavState>,
+) -> Result<(ImuReader, NavState), PipelineError> {
+    let mut options = *read;
+    // The calibration's stored scale factors turn a counts CSV's counts into increments
+    // (seed eq 20); they override the file's comment (PSINS files keep their own header's).
+    let stored = compensation.calibration();
+    let (gyro, accel) = (stored.gyro_quantum, stored.accel_quantum);
+    options.gyro_quantum = gyro.map(Into::into).or(options.gyro_quantum);
+    options.accel_quantum = accel.map(Into::into).or(options.accel_quantum);
+    let reader = ImuReader::open(path, &options)?;
+    let initial = match (initial, reader.initial()) {
+        (Some(s), _) => s,
+        (None, Some(row)) => state_of_row(row),
+        (None, None) => {
+            return Err(PipelineError::NoInitialState {
+                path: path.to_path_buf(),
+            })
+        }
+    };
+    Ok((reader, initial))
+}
+
 /// Navigate the IMU file of `job` into its navigation CSV.
 ///
 /// Per block of `job.block_rows` samples, on three threads: read and validate
@@ -114,23 +141,7 @@ pub fn navigate_file(
     job: &NavigateJob,
     mut progress: impl FnMut(&Progress) -> ControlFlow<()>,
 ) -> Result<RunSummary, PipelineError> {
-    let mut options = job.read;
-    // The calibration's stored scale factors turn a counts CSV's counts into increments
-    // (seed eq 20); they override the file's comment (PSINS files keep their own header's).
-    let stored = job.compensation.calibration();
-    let (gyro, accel) = (stored.gyro_quantum, stored.accel_quantum);
-    options.gyro_quantum = gyro.map(Into::into).or(options.gyro_quantum);
-    options.accel_quantum = accel.map(Into::into).or(options.accel_quantum);
-    let mut reader = ImuReader::open(&job.imu, &options)?;
-    let initial = match (job.initial, reader.initial()) {
-        (Some(s), _) => s,
-        (None, Some(row)) => state_of_row(row),
-        (None, None) => {
-            return Err(PipelineError::NoInitialState {
-                path: job.imu.clone(),
-            })
-        }
-    };
+    let (mut reader, initial) = open_imu(&job.imu, &job.read, &job.compensation, job.initial)?;
     let mut navigator =
         Navigator::new(initial, job.config, job.compensation).map_err(PipelineError::Setup)?;
     let aiding = job.aiding.cursor();
@@ -166,10 +177,7 @@ pub fn navigate_file(
         checks: FlagStage::new(guidance.is_some()),
         guidance,
         aiding,
-        rates: RateIncrements::new(job.rate_model, initial.t),
-        kind,
-        t0: initial.t,
-        skipped: 0,
+        increments: Increments::new(job.rate_model, kind, initial.t),
         used: 0,
     };
     let block_rows = job.block_rows.max(1);
@@ -210,12 +218,12 @@ pub fn navigate_file(
     let NavStage {
         navigator,
         aiding,
-        skipped,
+        increments,
         used,
-        t0,
         checks,
         ..
     } = stage;
+    let (t0, skipped) = (increments.t0, increments.skipped);
     if used == 0 {
         let _ = writer.flush();
         return Err(PipelineError::NoSample {

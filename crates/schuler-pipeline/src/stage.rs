@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use schuler::init::selftest::Flags;
-use schuler::navigation::{Guidance, NavState, Navigator, RateIncrements, Sample};
+use schuler::navigation::{Guidance, NavState, Navigator, RateIncrements, RateModel, Sample};
 use schuler_io::{ImuBlock, ImuKind, NavRow, Warning};
 
 use crate::columns::{csv_units, nav_row};
@@ -40,16 +40,58 @@ impl OutputBlock for NavOutput {
     }
 }
 
+/// The increments of the samples after the initial time: rate samples through the
+/// trapezoid (those at or before the initial time only start it), increments and counts as
+/// read.
+pub(crate) struct Increments {
+    pub(crate) rates: RateIncrements,
+    pub(crate) kind: ImuKind,
+    /// The initial time: samples at or before it are skipped.
+    pub(crate) t0: f64,
+    /// Samples skipped so far.
+    pub(crate) skipped: usize,
+}
+
+impl Increments {
+    /// For samples of `kind` from the initial time `t0` \[s\], rates by `model`.
+    pub(crate) fn new(model: RateModel, kind: ImuKind, t0: f64) -> Self {
+        Increments {
+            rates: RateIncrements::new(model, t0),
+            kind,
+            t0,
+            skipped: 0,
+        }
+    }
+
+    /// The increments of the sample at `t` \[s\], or `None` for one at or before the
+    /// initial time (counted).
+    pub(crate) fn of(
+        &mut self,
+        t: f64,
+        gyro: &[f64; 3],
+        accel: &[f64; 3],
+    ) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let (gyro, accel) = (Vector3::from(*gyro), Vector3::from(*accel));
+        if t <= self.t0 {
+            self.skipped += 1;
+            if self.kind == ImuKind::Rates {
+                self.rates.observe(t, &gyro, &accel);
+            }
+            return None;
+        }
+        Some(match self.kind {
+            ImuKind::Rates => self.rates.increments(t, &gyro, &accel),
+            _ => (gyro, accel),
+        })
+    }
+}
+
 /// The navigation stage.
 pub(crate) struct NavStage<'a> {
     pub(crate) navigator: Navigator,
     pub(crate) guidance: Option<Guidance>,
     pub(crate) aiding: AidingCursor<'a>,
-    pub(crate) rates: RateIncrements,
-    pub(crate) kind: ImuKind,
-    /// The initial time: samples at or before it are skipped.
-    pub(crate) t0: f64,
-    pub(crate) skipped: usize,
+    pub(crate) increments: Increments,
     pub(crate) used: usize,
     pub(crate) checks: FlagStage,
 }
@@ -68,17 +110,8 @@ impl NavStage<'_> {
             let line = block.rows[k];
             self.checks.sample(input.flags[k], line);
             let t = block.t[k];
-            let (gyro, accel) = (Vector3::from(block.gyro[k]), Vector3::from(block.accel[k]));
-            if t <= self.t0 {
-                self.skipped += 1;
-                if self.kind == ImuKind::Rates {
-                    self.rates.observe(t, &gyro, &accel);
-                }
+            let Some((dtheta, dv)) = self.increments.of(t, &block.gyro[k], &block.accel[k]) else {
                 continue;
-            }
-            let (dtheta, dv) = match self.kind {
-                ImuKind::Rates => self.rates.increments(t, &gyro, &accel),
-                _ => (gyro, accel),
             };
             self.used += 1;
             let updated = step(&mut self.navigator, &mut self.aiding, t, &dtheta, &dv);
