@@ -10,6 +10,7 @@ mod common;
 use std::path::Path;
 
 use nalgebra::{SMatrix, Vector3};
+use schuler::analysis::outages::Outages;
 use schuler::earth::WGS84;
 use schuler::integration::integrator::EpochSink;
 use schuler::integration::session::Row;
@@ -20,6 +21,7 @@ use schuler::integration::{
     SliceSource, StateLayout, Timed, UpdateOutcome,
 };
 use schuler::navigation::{Compensation, NavConfig, Sample};
+use schuler::sim::sensors::Rng;
 use schuler_io::{read_gnss, GnssReadOptions, GnssVelocity, NavWriter};
 use schuler_pipeline::{
     integrate_columns, integrate_file, nav_row, GnssSigma, IntegrateJob, PipelineError,
@@ -406,4 +408,65 @@ fn gnss_outside_the_imu_span_and_a_wrong_time_offset_are_warned() {
     );
     // The last fix, at 60.5 s, is after the last sample.
     assert!(all.contains("1 of 60 GNSS fixes lie outside"), "{all}");
+}
+
+#[test]
+fn odometer_barometer_and_outages() {
+    let scratch = Scratch::new("integrate-aids");
+    let drive = drive(&scratch, "drive", 80.0, IMU_HZ, true);
+    // The forward speed (the drive does not slip) at 10 Hz and the height at 5 Hz, with
+    // white noise of the sigmas given to the filter (0.05 m/s, 0.5 m).
+    let mut rng = Rng::new(5);
+    let mut odometer = String::from("t,speed\n");
+    let mut baro = String::from("t,h_baro\n");
+    for (k, truth) in drive.truths.iter().enumerate() {
+        if (k + 1) % 10 == 0 {
+            let speed = truth.v_n.norm() + 0.05 * rng.normal();
+            odometer.push_str(&format!("{},{speed}\n", truth.t));
+        }
+        if (k + 1) % 20 == 0 {
+            baro.push_str(&format!("{},{}\n", truth.t, truth.h + 0.5 * rng.normal()));
+        }
+    }
+    let mut job = job(&scratch, &drive, 21);
+    job.odometer = Some(scratch.file("odometer.csv", &odometer, false));
+    job.baro = Some(scratch.file("baro.csv", &baro, false));
+    let e = integrate_file(&job, go_on).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PipelineError::BadOption {
+                arg: "odometer_sigma",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    job.odometer_sigma = Some(0.05);
+    job.baro_sigma = Some(0.5);
+    let outages: Outages = "20:15:40".parse().unwrap();
+    job.outages = Some(outages);
+    let summary = integrate_file(&job, go_on).unwrap();
+    let c = &summary.counts;
+    let (odo, height) = (5, 6); // Measurement::code of the odometer speed and the height
+    assert_eq!(c.accepted[odo] + c.rejected[odo], 800);
+    assert_eq!(c.accepted[height] + c.rejected[height], 400);
+    for k in [odo, height] {
+        let nis = c.nis_per_dof(k);
+        assert!(nis > 0.5 && nis < 2.0, "kind {k}: NIS per dof {nis}");
+    }
+    // The fixes in [20, 35) and [60, 75) s: positions and velocities removed.
+    let fixes = (1..=80).filter(|&t| outages.contains(f64::from(t))).count() as u64;
+    assert_eq!(fixes, 30);
+    assert_eq!(summary.gnss_in_outages, 2 * fixes);
+    assert_eq!(summary.gnss_used, 80 - fixes);
+    let shares = within_three_sigma(&read(&job.output), &drive);
+    assert!(shares.iter().all(|s| *s > 0.95), "{shares:?}");
+    let kinds: Vec<String> = read(job.innovations_output.as_ref().unwrap())
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().to_string())
+        .collect();
+    assert_eq!(kinds.iter().filter(|k| *k == "odometer_speed").count(), 800);
+    assert_eq!(kinds.iter().filter(|k| *k == "height").count(), 400);
 }
