@@ -12,7 +12,8 @@ pub enum PipelineError {
     #[error(transparent)]
     Io(#[from] schuler_io::Error),
     /// The navigator refused a sample (or its parameters could not be formed) on this line of
-    /// the input file.
+    /// the input file; for `integrate`, also the filter refusing a measurement on this line of
+    /// its file (GNSS, odometer, barometer).
     #[error("{}: line {line}: {error}", .path.display())]
     Nav {
         /// The input file.

@@ -413,11 +413,7 @@ fn forward<const N: usize, S: EpochSink<N>>(
         },
         |input: &ImuInput, out: &mut IntegrateOutput| {
             last_line = input.block.rows.last().copied().unwrap_or(last_line);
-            (stage.block(input, out)).map_err(|(error, line)| PipelineError::Nav {
-                path: job.imu.clone(),
-                line,
-                error,
-            })
+            (stage.block(input, out)).map_err(|(error, line)| refused(job, error, line))
         },
         |out: &IntegrateOutput| {
             writer.write_rows(&out.rows, &out.extra)?;
@@ -487,6 +483,36 @@ fn forward<const N: usize, S: EpochSink<N>>(
         imu_warnings,
         span: (initial.t, t_last),
     })
+}
+
+/// The error of the core on the IMU sample at `line`: the navigator's, named by that line of
+/// the IMU file, or the filter's on a measurement (named by its source and file line by the
+/// session), named by that line of the measurement's file.
+fn refused(job: &IntegrateJob, error: schuler::Error, line: usize) -> PipelineError {
+    let files = [
+        ("gnss", Some(&job.gnss)),
+        ("odometer", job.odometer.as_ref()),
+        ("baro", job.baro.as_ref()),
+    ];
+    if let schuler::Error::Invalid {
+        arg,
+        row: schuler::error::Row(Some(row)),
+        reason,
+    } = &error
+    {
+        if let Some((_, Some(path))) = files.iter().find(|(name, _)| name == arg) {
+            return PipelineError::Nav {
+                path: path.to_path_buf(),
+                line: *row,
+                error: schuler::Error::invalid(arg, reason.clone()),
+            };
+        }
+    }
+    PipelineError::Nav {
+        path: job.imu.clone(),
+        line,
+        error,
+    }
 }
 
 /// A temporary file's error as the writer's.

@@ -470,3 +470,27 @@ fn odometer_barometer_and_outages() {
     assert_eq!(kinds.iter().filter(|k| *k == "odometer_speed").count(), 800);
     assert_eq!(kinds.iter().filter(|k| *k == "height").count(), 400);
 }
+
+#[test]
+fn a_fix_the_filter_refuses_is_named_by_its_gnss_line() {
+    let scratch = Scratch::new("integrate-refused");
+    let drive = drive(&scratch, "drive", 40.0, IMU_HZ, false);
+    // A gap in the IMU from 30.2 to 31.9 s: the fix at 31 s is 0.9 s before the next update,
+    // beyond the filter's largest lag (0.5 s).
+    let text = read(&drive.imu);
+    let kept: Vec<&str> = (text.lines())
+        .filter(|l| {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap_or(0.0);
+            !(t > 30.2 && t < 31.9)
+        })
+        .collect();
+    let mut job = job(&scratch, &drive, 15);
+    job.imu = scratch.file("gap.csv", &(kept.join("\n") + "\n"), false);
+    let e = integrate_file(&job, go_on).unwrap_err();
+    let message = e.to_string();
+    let PipelineError::Nav { path, line, .. } = &e else {
+        panic!("{message}");
+    };
+    assert_eq!((path, *line), (&drive.gnss, 32), "{message}");
+    assert!(message.contains("the gnss_position at 31 s"), "{message}");
+}
