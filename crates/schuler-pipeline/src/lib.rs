@@ -51,6 +51,32 @@
 //! ([`INNOVATION_COLUMNS`], one line per update) and returns an [`IntegrateSummary`] (counts
 //! per kind, NIS, warnings, final state and sensor estimates, wall times).
 //!
+//! ```no_run
+//! use std::ops::ControlFlow;
+//! use schuler::analysis::covariance::ErrorSpec;
+//! use schuler::integration::IntegratorConfig;
+//! use schuler::sim::sensors::grade;
+//! use nalgebra::Vector3;
+//! use schuler_pipeline::{integrate_file, GnssSigma, IntegrateJob};
+//!
+//! let spec = ErrorSpec {
+//!     position: Vector3::repeat(3.0),                // initial one-sigmas: m,
+//!     velocity: Vector3::repeat(0.1),                // m/s,
+//!     attitude: Vector3::new(1e-3, 1e-3, 1e-2),      // rad
+//!     imu: grade("tactical").unwrap(),
+//! };
+//! let mut filter = IntegratorConfig::new(spec);
+//! filter.sensors.gnss_lever_arm = Vector3::new(0.5, 0.0, -1.2); // body FRD, IMU to antenna
+//! let mut job = IntegrateJob::new("drive.imu.csv", "drive.gnss.csv", "nav.csv", filter);
+//! job.gnss_sigma = Some(GnssSigma { horizontal: 1.0, vertical: 2.0, velocity: None });
+//! job.smoothed_output = Some("smoothed.csv".into());
+//! let summary = integrate_file(&job, |_| ControlFlow::Continue(())).unwrap();
+//! println!("{} rows, {} fixes used", summary.rows, summary.gnss_used);
+//! for warning in &summary.warnings {
+//!     eprintln!("{warning}");
+//! }
+//! ```
+//!
 //! With a smoothed output, the forward pass appends its epochs to an [`EpochStore`] and each
 //! row's pre-feedback nominal (48 numbers) to a second temporary file; the Rauch-Tung-Striebel
 //! pass then reads both from the last, corrects each row's nominal by its epoch's smoothed

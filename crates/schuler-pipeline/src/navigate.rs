@@ -124,7 +124,8 @@ pub(crate) fn open_imu(
 ///
 /// Per block of `job.block_rows` samples, on three threads: read and validate
 /// ([`ImuReader`]) and check every sample with the self-test's streaming checker (reader
-/// thread); turn rates into increments ([`RateIncrements`]), navigate ([`Navigator`]) and
+/// thread); turn rates into increments
+/// ([`RateIncrements`](schuler::navigation::RateIncrements)), navigate ([`Navigator`]) and
 /// form the rows of the completed updates (this thread); write them ([`NavWriter`], whole
 /// lines only; writer thread). Then `progress` is called: [`ControlFlow::Break`] stops the
 /// run with [`PipelineError::Stopped`], the rows navigated so far written as whole lines.
