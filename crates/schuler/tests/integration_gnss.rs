@@ -34,80 +34,18 @@ use schuler::integration::{chi_square_quantile, Integrator, IntegratorConfig, Me
 use schuler::navigation::{Compensation, NavConfig, NavState, Sample};
 use schuler::rotation::{dcm_from_quat, quat_from_rotvec, quat_multiply, rotvec_from_dcm};
 use schuler::sim::sensors::{grade, ImuErrorModel, ImuSimulator, Rng};
-use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
+use schuler::sim::trajectory::Trajectory;
 use schuler::sim::{ExactSample, TruthState};
+
+mod common;
+
+use common::drives::{flight, land_drive};
 
 const N: usize = 21;
 const SEEDS: u64 = 20;
 const IMU_HZ: f64 = 100.0;
 const FIX_SIGMA: f64 = 1.0;
 const LEVER_ARM: Vector3<f64> = Vector3::new(0.8, -0.3, -1.4);
-
-fn land_drive() -> Trajectory {
-    let initial = InitialState {
-        lat: 0.9,
-        lon: 0.1,
-        h: 50.0,
-        v_n: Vector3::zeros(),
-        heading: 0.5,
-        pitch: 0.0,
-        roll: 0.0,
-    };
-    let accelerate = |duration, acceleration| Segment::Accelerate {
-        duration,
-        acceleration,
-    };
-    let turn = |duration, rate| Segment::Turn { duration, rate };
-    let hold = |duration| Segment::Hold { duration };
-    let segments = [
-        hold(20.0),
-        accelerate(8.0, 1.5),
-        hold(40.0),
-        turn(20.0, 0.1),
-        hold(30.0),
-        accelerate(8.0, -1.5),
-        hold(20.0),
-        accelerate(8.0, 2.0),
-        turn(15.0, -0.15),
-        hold(60.0),
-        turn(12.0, 0.2),
-        hold(50.0),
-        accelerate(8.0, -2.0),
-        hold(20.0),
-    ];
-    Trajectory::new(initial, &segments, &[]).unwrap()
-}
-
-fn flight() -> Trajectory {
-    let initial = InitialState {
-        lat: 0.6,
-        lon: -1.0,
-        h: 1000.0,
-        v_n: Vector3::new(100.0, 0.0, 0.0),
-        heading: 0.0,
-        pitch: 0.03,
-        roll: 0.0,
-    };
-    let segments = [
-        Segment::Hold { duration: 30.0 },
-        Segment::Turn {
-            duration: 30.0,
-            rate: 0.05,
-        },
-        Segment::Climb {
-            duration: 20.0,
-            flight_path_angle: 0.05,
-        },
-        Segment::Hold { duration: 30.0 },
-        Segment::Straight { duration: 20.0 },
-        Segment::Turn {
-            duration: 40.0,
-            rate: -0.05,
-        },
-        Segment::Hold { duration: 60.0 },
-    ];
-    Trajectory::new(initial, &segments, &[]).unwrap()
-}
 
 /// The grade with its constant terms drawn per seed (the one-sigmas of `ErrorSpec`), without
 /// the terms the 21-state filter does not estimate when `estimable`.

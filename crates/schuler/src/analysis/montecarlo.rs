@@ -115,6 +115,20 @@ pub fn draw(spec: &ErrorSpec, seed: u64, run: u64) -> ErrorSpec {
     }
 }
 
+/// The navigator's initial state of a run: `start` with the initial errors `drawn` of
+/// [`draw`] (position NED metres, velocity, `φ`; computed − true).
+pub fn drawn_start(start: &TruthState, drawn: &ErrorSpec) -> NavState {
+    let (r_m, r_n) = WGS84.radii(start.lat);
+    let mut state: NavState = *start;
+    state.lat += drawn.position.x / (r_m + start.h);
+    state.lon += drawn.position.y / ((r_n + start.h) * start.lat.cos());
+    state.h -= drawn.position.z;
+    state.v_n += drawn.velocity;
+    let c = (Matrix3::identity() - skew(&drawn.attitude)) * dcm_from_quat(&start.q_nb);
+    state.q_nb = quat_from_dcm(&c);
+    state
+}
+
 /// The navigation error of `nav` against `truth`, `[δN, δE, δD, δv, φ]` (module docs).
 pub fn navigation_error(nav: &NavState, truth: &TruthState) -> [f64; 9] {
     let (r_m, r_n) = WGS84.radii(truth.lat);
@@ -153,15 +167,7 @@ pub fn run_one(
 ) -> Result<RunErrors> {
     let drawn = draw(spec, seed, run);
     let mut sensors = ImuSimulator::for_run(drawn.imu, run)?;
-    let (r_m, r_n) = WGS84.radii(start.lat);
-    let mut state: NavState = *start;
-    state.lat += drawn.position.x / (r_m + start.h);
-    state.lon += drawn.position.y / ((r_n + start.h) * start.lat.cos());
-    state.h -= drawn.position.z;
-    state.v_n += drawn.velocity;
-    let c = (Matrix3::identity() - skew(&drawn.attitude)) * dcm_from_quat(&start.q_nb);
-    state.q_nb = quat_from_dcm(&c);
-    let mut nav = Navigator::new(state, config, Compensation::none())?;
+    let mut nav = Navigator::new(drawn_start(start, &drawn), config, Compensation::none())?;
     let mut out = Vec::with_capacity(samples.len() / samples_per_epoch.max(1));
     for (i, (sample, truth)) in samples.iter().enumerate() {
         if let Some(m) = sensors.try_apply(sample)? {
@@ -230,36 +236,60 @@ pub fn monte_carlo(
             ));
         }
     }
-    let threads = if mc.threads == 0 {
+    let runs = parallel_runs(mc.runs, mc.threads, progress, |r| {
+        run_one(
+            samples,
+            start,
+            config,
+            spec,
+            mc.seed,
+            mc.first_run + r as u64,
+            mc.samples_per_epoch,
+        )
+    })?;
+    let t = samples
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| (i + 1) % mc.samples_per_epoch == 0)
+        .map(|(_, (_, truth))| truth.t)
+        .collect();
+    Ok(MonteCarloResult { t, runs })
+}
+
+/// `f(r)` for every run `r` in `0..runs` on `threads` worker threads (0: every core), each
+/// result in its own slot so that the order (and the numbers) do not depend on the threads;
+/// `progress(done, runs)` after each run, from the worker that made it.
+///
+/// # Errors
+/// The first error of any run, by run order; [`Error::Invalid`] naming `threads` when a worker
+/// stopped early.
+pub(crate) fn parallel_runs<T: Send>(
+    runs: usize,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    f: impl Fn(usize) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let threads = if threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
-        mc.threads
+        threads
     }
-    .min(mc.runs);
+    .min(runs.max(1));
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let mut slots: Vec<Option<Result<RunErrors>>> = (0..mc.runs).map(|_| None).collect();
-    let results: Vec<Vec<(usize, Result<RunErrors>)>> = std::thread::scope(|scope| {
+    let mut slots: Vec<Option<Result<T>>> = (0..runs).map(|_| None).collect();
+    let results: Vec<Vec<(usize, Result<T>)>> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 scope.spawn(|| {
                     let mut mine = Vec::new();
                     loop {
                         let r = next.fetch_add(1, Ordering::Relaxed);
-                        if r >= mc.runs {
+                        if r >= runs {
                             break;
                         }
-                        let result = run_one(
-                            samples,
-                            start,
-                            config,
-                            spec,
-                            mc.seed,
-                            mc.first_run + r as u64,
-                            mc.samples_per_epoch,
-                        );
-                        mine.push((r, result));
-                        progress(done.fetch_add(1, Ordering::Relaxed) + 1, mc.runs);
+                        mine.push((r, f(r)));
+                        progress(done.fetch_add(1, Ordering::Relaxed) + 1, runs);
                     }
                     mine
                 })
@@ -273,18 +303,12 @@ pub fn monte_carlo(
     for (r, result) in results.into_iter().flatten() {
         slots[r] = Some(result);
     }
-    let mut runs = Vec::with_capacity(mc.runs);
+    let mut out = Vec::with_capacity(runs);
     for slot in slots {
         match slot {
-            Some(result) => runs.push(result?),
+            Some(result) => out.push(result?),
             None => return Err(Error::invalid("threads", "a worker thread stopped early")),
         }
     }
-    let t = samples
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| (i + 1) % mc.samples_per_epoch == 0)
-        .map(|(_, (_, truth))| truth.t)
-        .collect();
-    Ok(MonteCarloResult { t, runs })
+    Ok(out)
 }

@@ -19,6 +19,8 @@
 //!   from the specific force and the GNSS velocity once moving);
 //! * [`rest`]: [`rest::RestDetector`], detection of rest from the IMU for ZUPT and ZARU;
 //! * [`smoother`]: the Rauch-Tung-Striebel backward pass;
+//! * [`montecarlo`]: the Monte Carlo of the integrated system (NEES, whiteness of the
+//!   innovations) on the project's Monte Carlo machinery;
 //! * [`session`]: [`Session`], one run over a stream: the integrator, the rest detector, the
 //!   aids' schedule, outage windows and the measurements merged in time, with rows at the
 //!   updates or at a fixed interval (what the bindings and the pipeline run).
@@ -31,6 +33,7 @@ pub mod filter;
 pub mod init;
 pub mod integrator;
 pub mod measurements;
+pub mod montecarlo;
 pub mod process;
 pub mod rest;
 pub mod session;

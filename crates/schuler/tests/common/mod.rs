@@ -6,6 +6,7 @@
 //! only part of it, hence `dead_code` is allowed here.
 #![allow(dead_code)]
 
+pub mod drives;
 pub mod flight;
 
 use std::f64::consts::PI;
