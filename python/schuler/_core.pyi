@@ -421,6 +421,24 @@ def integrate(
     calibration: dict[str, object] | None = None,
     smooth: bool = False,
 ) -> dict[str, Any]: ...
+def integrated_montecarlo_run(
+    trajectory: dict[str, object],
+    rate_hz: float,
+    errors: dict[str, object],
+    initial_sigma: list[float],
+    gnss: dict[str, Any],
+    runs: int,
+    seed: int,
+    first_run: int = 0,
+    threads: int = 0,
+    config: dict[str, Any] | None = None,
+    lever_arm: list[float] | None = None,
+    row_seconds: float = 1.0,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]: ...
+def integrated_consistency(
+    t: _A, nees: _A, innovations: list[_A], t_first: float = 0.0
+) -> dict[str, Any]: ...
 def inertial_frame_alignment(
     dtheta: _A, dv: _A, dt: float, lat: float, h: float, arw: float, vrw: float
 ) -> dict[str, object]: ...

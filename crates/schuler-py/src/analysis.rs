@@ -24,7 +24,7 @@ use crate::sim::{model_from_dict, trajectory_from_records, truth_fit, Record};
 /// The exact samples and the initial truth of a trajectory: a dict with `initial`, `segments`,
 /// `overlays` (a profile, as `profile_simulation` takes it), or with `t` (n, 1), `llh`, `v_n`,
 /// `q_nb` and `through_positions` (a sampled truth, as `from_truth_simulation`).
-fn trajectory_samples(
+pub(crate) fn trajectory_samples(
     py: Python<'_>,
     trajectory: &Bound<'_, PyDict>,
     rate_hz: f64,
@@ -73,7 +73,12 @@ pub(crate) fn spec(errors: &Bound<'_, PyDict>, initial_sigma: [f64; 9]) -> PyRes
     })
 }
 
-fn samples_per(py: Python<'_>, arg: &'static str, seconds: f64, rate_hz: f64) -> PyResult<usize> {
+pub(crate) fn samples_per(
+    py: Python<'_>,
+    arg: &'static str,
+    seconds: f64,
+    rate_hz: f64,
+) -> PyResult<usize> {
     let n = (seconds * rate_hz).round();
     if !(n >= 1.0 && (n - seconds * rate_hz).abs() < 1e-6 && n < 1e9) {
         let e = schuler::Error::invalid(

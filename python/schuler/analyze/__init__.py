@@ -8,6 +8,9 @@ the navigator's errors, and their plots.
 * Monte Carlo ([`montecarlo`][schuler.analyze.montecarlo]): the nonlinear simulator and
   navigator run after run, on every core or on a Dask cluster; the runs are bit-identical
   whatever the number of threads or machines that make them.
+* Integrated Monte Carlo ([`integrated_montecarlo`][schuler.analyze.integrated_montecarlo]):
+  the GNSS/INS filter against the exact truth, run after run: its consistency (NEES of
+  position, velocity and attitude, whiteness of the innovations) and its drift in outages.
 * Closed forms ([`closed_form`][schuler.analyze.closed_form]): each error source alone on a
   vehicle at rest, the nonlinear navigator against the single-channel Schuler solutions.
 * Computational error ([`computational`][schuler.analyze.computational]): exact increments at
@@ -37,17 +40,20 @@ from ._covariance import (
     initial_sigma,
     load_errors,
 )
+from ._integrated import BLOCKS, IntegratedRuns, integrated_montecarlo
 from ._montecarlo import MonteCarloRuns, montecarlo
 from ._plots import plot_budget, plot_closed_form, plot_computational, plot_sigma
 
 __all__ = [
     "ALGORITHMS",
+    "BLOCKS",
     "CLOSED_FORM_CASES",
     "COMPONENTS",
     "JSON_KEYS",
     "ClosedFormCase",
     "ComputationalRow",
     "Covariance",
+    "IntegratedRuns",
     "MonteCarloRuns",
     "Trajectory",
     "closed_form",
@@ -56,6 +62,7 @@ __all__ = [
     "format_budget",
     "format_computational",
     "initial_sigma",
+    "integrated_montecarlo",
     "load_errors",
     "montecarlo",
     "plot_budget",

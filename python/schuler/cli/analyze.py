@@ -1,6 +1,6 @@
 """``schuler analyze``: error analysis along a profile or a sampled truth (the work is
 [`schuler.analyze`][schuler.analyze]): ``closed-form``, ``computational``, ``covariance``,
-``budget`` and ``montecarlo``."""
+``budget``, ``montecarlo`` and ``integrated`` (the GNSS/INS filter's Monte Carlo)."""
 
 from __future__ import annotations
 
@@ -32,7 +32,17 @@ def add_parser(sub: Subcommands) -> None:
         "height is held unless --free-vertical.",
     )
     add = parser.add_argument
-    add("kind", choices=["covariance", "budget", "montecarlo", "closed-form", "computational"])
+    add(
+        "kind",
+        choices=[
+            "covariance",
+            "budget",
+            "montecarlo",
+            "integrated",
+            "closed-form",
+            "computational",
+        ],
+    )
     add("profile", nargs="?", help="the TOML profile (as for schuler simulate; not closed-form)")
     add(
         "--trajectory",
@@ -51,7 +61,7 @@ def add_parser(sub: Subcommands) -> None:
     )
     add("--grade", default=None, help="sensor grade preset (navigation, tactical, ...)")
     add("--errors", metavar="ERRORS.toml", default=None, help="errors TOML")
-    add("--rate", type=float, default=10.0, help="IMU rate [Hz] (default 10)")
+    add("--rate", type=float, default=None, help="IMU rate [Hz] (default 10; integrated 100)")
     add("--step", type=float, default=1.0, help="covariance step [s] (default 1)")
     add("--epoch", type=float, default=10.0, help="Monte Carlo epochs [s] (10)")
     add("--initial-position", type=float, default=0.0, help="1 sigma [m]")
@@ -67,10 +77,23 @@ def add_parser(sub: Subcommands) -> None:
     add("--json", action="store_true", help="one JSON object of one-sigmas at --at")
     add("--csv", default=None, help="write the one-sigma against time")
     add("--plot", metavar="PNG", default=None, help="plot it")
+    group = parser.add_argument_group("integrated (the GNSS/INS filter's Monte Carlo)")
+    add = group.add_argument
+    add("--gnss-rate", type=float, default=1.0, help="GNSS fixes per second (default 1)")
+    add("--gnss-sigma", metavar="H,V[,VEL]", default=None,
+        help="the fixes' one-sigmas [m, m/s] (required; without VEL no velocity)")  # fmt: skip
+    add("--lever-arm", metavar="X,Y,Z", default="0,0,0", help="antenna from the IMU, FRD [m]")
+    add("--outages", metavar="START:LENGTH:EVERY", default=None, help="GNSS outages [s]")
+    add("--zupt", action="store_true", help="zero-velocity and zero-rate updates at rest")
+    add("--nhc", action="store_true", help="non-holonomic constraint while moving")
+    add("--states", type=int, choices=[15, 21], default=21, help="filter states (default 21)")
+    add("--row", type=float, default=1.0, help="seconds between recorded rows (default 1)")
 
 
 def run(args: argparse.Namespace) -> int:
     """The analysis ``args.kind``, then the files it wrote."""
+    if args.rate is None:
+        args.rate = 100.0 if args.kind == "integrated" else 10.0
     if args.kind == "closed-form":
         written = _closed_form(args)
     elif (args.profile is None) == (args.trajectory is None):
@@ -79,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
         source = args.profile if args.profile is not None else args.trajectory
         if args.kind == "computational":
             written = _computational(args, source)
+        elif args.kind == "integrated":
+            written = _integrated(args, source)
         else:
             written = _statistical(args, source)
     if not args.quiet:
@@ -175,6 +200,77 @@ def _statistical(args: argparse.Namespace, source: str) -> list[str]:
                 args.threads, held, args.scheduler, progress=bar.update,
             )  # fmt: skip
     return _write_and_print(args, cov, mc)
+
+
+def _numbers(text: str, arg: str, counts: tuple[int, ...]) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) not in counts:
+        raise UsageError(f"{arg}: give {' or '.join(map(str, counts))} comma-separated numbers")
+    return values
+
+
+def _integrated(args: argparse.Namespace, source: str) -> list[str]:
+    """The GNSS/INS filter's Monte Carlo: the consistency table and, with ``--outages``, the
+    drift per outage against its prediction."""
+    import json
+
+    from .. import analyze
+    from ..simulate import gnss_model
+    from ._progress import Progress
+
+    if (args.grade is None) == (args.errors is None):
+        raise UsageError("give either --grade NAME or --errors ERRORS.toml")
+    if args.gnss_sigma is None:
+        raise UsageError("integrated: give the fixes' one-sigmas, --gnss-sigma H,V[,VEL]")
+    errors: str | dict[str, Any] = args.grade
+    if args.errors is not None:
+        try:
+            errors = analyze.load_errors(args.errors)
+        except (OSError, ValueError) as error:
+            raise UsageError(str(error)) from None
+    sigma = _numbers(args.gnss_sigma, "--gnss-sigma", (2, 3))
+    lever = _numbers(args.lever_arm, "--lever-arm", (3,))
+    receiver = gnss_model(args.gnss_rate, tuple(sigma), (lever[0], lever[1], lever[2]),
+                          args.outages, args.seed)  # fmt: skip
+    initial = None
+    if args.initial_position or args.initial_velocity or args.initial_attitude_deg:
+        initial = analyze.initial_sigma(
+            args.initial_position, args.initial_velocity, math.radians(args.initial_attitude_deg)
+        )
+    with Progress("integrated", args.runs, quiet=args.quiet) as bar:
+        runs = analyze.integrated_montecarlo(
+            source, errors, args.runs, receiver, seed=args.seed, rate_hz=args.rate,
+            initial=initial, states=args.states, zupt=args.zupt, nhc=args.nhc,
+            row_seconds=args.row, threads=args.threads, scheduler=args.scheduler,
+            progress=bar.update,
+        )  # fmt: skip
+    c = runs.consistency()
+    outages = runs.outage_summary()
+    if args.json:
+        print(json.dumps({"runs": args.runs, "consistency": c, "outages": outages}))
+        return []
+    print(f"integrated Monte Carlo, {args.runs} runs, rows every {args.row:g} s from 10 s:")
+    print(f"  {'NEES':10s} {'mean':>7s} {'95 % interval':>16s} {'rows inside':>12s}")
+    for b, name in enumerate(analyze.BLOCKS):
+        lo, hi = c["interval"][b]
+        print(f"  {name:10s} {c['mean_nees'][b]:7.2f} {f'[{lo:.2f}, {hi:.2f}]':>16s} "
+              f"{c['share_inside'][b]:11.0%}")  # fmt: skip
+    auto = ", ".join(f"{x:+.3f}" for x in c["autocorrelation"])
+    print(f"  innovations' autocorrelation, lags 1-5: {auto} (white within "
+          f"±{c['white_bound'][0]:.3f})")  # fmt: skip
+    if outages is not None:
+        print("  outage   largest horizontal / vertical error, RMS over the runs [m]"
+              " (predicted by the filter's sigma)")  # fmt: skip
+        for k, o in enumerate(outages["per_outage"]):
+            print(f"  {k + 1:6d}   {o['horizontal']:7.2f} ({o['predicted_horizontal']:.2f})"
+                  f" / {o['vertical']:6.2f} ({o['predicted_vertical']:.2f})")  # fmt: skip
+        a = outages["all"]
+        print(f"  {'all':>6s}   {a['horizontal']:7.2f} ({a['predicted_horizontal']:.2f})"
+              f" / {a['vertical']:6.2f} ({a['predicted_vertical']:.2f})")  # fmt: skip
+    return []
 
 
 def _write_and_print(

@@ -27,6 +27,7 @@ use crate::errors::to_py;
 use crate::navigation::{compensation_from_dict, config_from_dict, get, state_from_array};
 
 mod inputs;
+mod montecarlo;
 mod run;
 
 use inputs::Inputs;
@@ -51,16 +52,16 @@ const CONFIG_KEYS: [&str; 13] = [
 
 /// The filter's options beyond [`IntegratorConfig`]: the number of states, the aids, when
 /// rows are written and the outage windows.
-struct Options {
-    states: usize,
-    aids: Aids,
-    rows: Rows,
-    outages: Option<Outages>,
+pub(crate) struct Options {
+    pub(crate) states: usize,
+    pub(crate) aids: Aids,
+    pub(crate) rows: Rows,
+    pub(crate) outages: Option<Outages>,
 }
 
 /// The options from the config dict (missing keys take the defaults of
 /// [`IntegratorConfig::new`], [`Aids::default`] and of the docs of [`integrate`]).
-fn options(
+pub(crate) fn options(
     py: Python<'_>,
     d: Option<&Bound<'_, PyDict>>,
     config: &mut IntegratorConfig,
@@ -255,5 +256,6 @@ pub fn integrate<'py>(
 /// Register the function on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
+    montecarlo::register(m)?;
     Ok(())
 }

@@ -207,7 +207,7 @@ fn get_f64(d: &Bound<'_, PyDict>, key: &str, default: f64) -> PyResult<f64> {
 
 /// A receiver from its dict (SI; `rate_hz` required, the rest zero or none by default;
 /// `outages` a `START:LENGTH:EVERY` string).
-fn gnss_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Gnss> {
+pub(crate) fn gnss_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Gnss> {
     let py = d.py();
     unknown_keys(py, "gnss", d, &GNSS_KEYS)?;
     let seed: u64 = d.get_item("seed")?.map_or(Ok(0), |v| v.extract())?;

@@ -11,7 +11,7 @@ use schuler::sim::sensors::ImuSimulator;
 use schuler::sim::trajectory::{ImuGenerator, InitialState, Overlay, Segment, Trajectory};
 use schuler::sim::{ExactSample, TruthState};
 
-mod aiding;
+pub(crate) mod aiding;
 mod model;
 
 use aiding::{Aiding, EsgArgs};

@@ -35,6 +35,7 @@ use super::measurements::Measurement;
 use super::session::{Aids, MeasurementSource, Row, Rows, Session, SessionOutput, Timed};
 use super::states::ned_scale;
 use crate::analysis::montecarlo::{draw, drawn_start, navigation_error, parallel_runs};
+use crate::analysis::outages::{outage_drift, outage_drift_predicted, OutageMetric, Outages};
 use crate::earth::{omega_en_n, omega_ie_n, WGS84};
 use crate::error::{Error, Result};
 use crate::navigation::{Compensation, NavConfig, Sample};
@@ -89,6 +90,29 @@ pub struct IntegratedRun {
     pub accepted: u64,
     /// Updates the gate rejected.
     pub rejected: u64,
+}
+
+impl IntegratedRun {
+    /// The KF-GINS outage metric of this run's errors at the rows `t` \[s\] and its
+    /// prediction from the filter's one-sigmas ([`outage_drift`], [`outage_drift_predicted`]).
+    ///
+    /// # Errors
+    /// Those of [`outage_drift`] (rows and times of other lengths, no outage inside).
+    pub fn outage_drift(
+        &self,
+        t: &[f64],
+        outages: &Outages,
+    ) -> Result<(OutageMetric, OutageMetric)> {
+        let ned = |rows: &[[f64; 9]]| -> Vec<Vector3<f64>> {
+            rows.iter()
+                .map(|r| Vector3::new(r[0], r[1], r[2]))
+                .collect()
+        };
+        Ok((
+            outage_drift(outages, t, &ned(&self.errors))?,
+            outage_drift_predicted(outages, t, &ned(&self.sigma))?,
+        ))
+    }
 }
 
 /// The rows' times and every run's record, in run order.
