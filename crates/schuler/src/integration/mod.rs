@@ -17,6 +17,8 @@
 //!   [`smoother::SmootherEpoch`] per update epoch for the smoother;
 //! * [`init`]: in-motion initialisation for sensors that cannot gyrocompass (level and heading
 //!   from the specific force and the GNSS velocity once moving);
+//! * [`start`]: [`start::InMotionStart`], the in-motion initialisation fed from the IMU and
+//!   GNSS streams, with the filter's initial one-sigmas;
 //! * [`rest`]: [`rest::RestDetector`], detection of rest from the IMU for ZUPT and ZARU;
 //! * [`smoother`]: the Rauch-Tung-Striebel backward pass;
 //! * [`montecarlo`]: the Monte Carlo of the integrated system (NEES, whiteness of the
@@ -38,6 +40,7 @@ pub mod process;
 pub mod rest;
 pub mod session;
 pub mod smoother;
+pub mod start;
 pub mod states;
 
 pub use chi_square::{chi_square_cdf, chi_square_quantile};
