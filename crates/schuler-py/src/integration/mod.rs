@@ -26,6 +26,7 @@ use crate::convert::{rows, unknown_keys};
 use crate::errors::to_py;
 use crate::navigation::{compensation_from_dict, config_from_dict, get, state_from_array};
 
+mod file;
 mod inputs;
 mod montecarlo;
 mod run;
@@ -257,5 +258,6 @@ pub fn integrate<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
     montecarlo::register(m)?;
+    m.add_function(wrap_pyfunction!(file::integrate_file, m)?)?;
     Ok(())
 }
