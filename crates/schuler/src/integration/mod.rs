@@ -17,8 +17,12 @@
 //!   [`smoother::SmootherEpoch`] per update epoch for the smoother;
 //! * [`init`]: in-motion initialisation for sensors that cannot gyrocompass (level and heading
 //!   from the specific force and the GNSS velocity once moving);
+//! * [`start`]: [`start::InMotionStart`], the in-motion initialisation fed from the IMU and
+//!   GNSS streams, with the filter's initial one-sigmas;
 //! * [`rest`]: [`rest::RestDetector`], detection of rest from the IMU for ZUPT and ZARU;
 //! * [`smoother`]: the Rauch-Tung-Striebel backward pass;
+//! * [`montecarlo`]: the Monte Carlo of the integrated system (NEES, whiteness of the
+//!   innovations) on the project's Monte Carlo machinery;
 //! * [`session`]: [`Session`], one run over a stream: the integrator, the rest detector, the
 //!   aids' schedule, outage windows and the measurements merged in time, with rows at the
 //!   updates or at a fixed interval (what the bindings and the pipeline run).
@@ -31,10 +35,12 @@ pub mod filter;
 pub mod init;
 pub mod integrator;
 pub mod measurements;
+pub mod montecarlo;
 pub mod process;
 pub mod rest;
 pub mod session;
 pub mod smoother;
+pub mod start;
 pub mod states;
 
 pub use chi_square::{chi_square_cdf, chi_square_quantile};
