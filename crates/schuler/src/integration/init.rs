@@ -1,8 +1,21 @@
-//! In-motion initialisation for sensors that cannot gyrocompass (MEMS, most tactical IMUs):
-//! the attitude from two vector pairs once the vehicle moves — the specific force, measured by
-//! the accelerometers and known in NED from the GNSS velocity's change and gravity, and the
-//! body x axis along the GNSS velocity (a land vehicle's non-holonomic assumption: no
-//! sideslip, no climb relative to the body) — and the position and velocity from the fix.
+//! Initialisation of the filter: from the static alignment of a vehicle that starts at rest
+//! ([`static_start`], `schuler integrate --align-first SECONDS`), and in motion for sensors
+//! that cannot gyrocompass (MEMS, most tactical IMUs; [`InMotionInit`]).
+//!
+//! **At rest.** The first `seconds` of samples go to the project's coarse alignment
+//! ([`crate::init::coarse_alignment`] on their mean specific force and rate) and from it to
+//! the Kalman fine alignment ([`crate::init::fine_alignment`], its priors and noise from the
+//! filter's own [`ErrorSpec`], [`fine_config`]). The result is the filter's start: the known
+//! position, zero velocity, the aligned attitude at the window's last sample, the full 3×3
+//! covariance of its `φ` (for [`super::IntegratorConfig::initial_attitude_covariance`]) and
+//! the gyro and accelerometer biases the alignment estimated with the one-sigmas it leaves
+//! (for the compensation and [`super::IntegratorConfig::initial_bias_sigmas`]).
+//!
+//! **In motion.** The attitude from two vector pairs once the vehicle moves — the specific
+//! force, measured by the accelerometers and known in NED from the GNSS velocity's change and
+//! gravity, and the body x axis along the GNSS velocity (a land vehicle's non-holonomic
+//! assumption: no sideslip, no climb relative to the body) — and the position and velocity
+//! from the fix.
 //!
 //! Between two fixes `t_1 < t_2` the mean specific force in NED is
 //! `f̄^n = (v_2 − v_1)/(t_2 − t_1) − γ d` (the Coriolis and transport terms, below 1e-3 of it
@@ -15,15 +28,277 @@
 //! `hypot(σ_v/|v|, σ_slip)`. The body turns during the interval: the initialisation waits
 //! for one with a mean rate below `max_rate`.
 //!
-//! The derivation: `docs/derivations/integration.md#in-motion-initialisation`.
+//! The derivations: `docs/derivations/integration.md#initialisation-from-the-static-alignment`
+//! and `docs/derivations/integration.md#in-motion-initialisation`.
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::analysis::covariance::ErrorSpec;
 use crate::attitude::{double_vector_attitude, double_vector_covariance};
 use crate::earth::normal_gravity;
-use crate::error::{check_all_finite, check_finite, Error, Result};
+use crate::error::{check_all_finite, check_finite, Error, Result, Row};
+use crate::init::MIN_HORIZONTAL_EARTH_RATE;
+use crate::init::{coarse_alignment, fine_alignment, FineAlignment, FineConfig};
 use crate::navigation::{Measured, NavState, Sample};
 use crate::rotation::quat_from_dcm;
+
+/// The shortest window [`static_start`] takes \[s\].
+pub const MIN_ALIGNMENT_SECONDS: f64 = 10.0;
+
+/// The largest heading one-sigma [`static_start`] accepts \[rad\] (10 deg): beyond it the
+/// filter's error model, linear in `φ`, does not hold. Gyrocompassing leaves a heading error of
+/// `ε_E / (Ω cos L)` (Titterton & Weston 2004, eq 10.11): 10 deg for a gyro drift of
+/// 2.6 deg/h at the equator; an IMU that cannot do better starts in motion ([`InMotionInit`]).
+pub const MAX_ALIGNED_HEADING_SIGMA: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// The filter's start from the static alignment ([`static_start`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticStart {
+    /// The known position, zero velocity and the aligned attitude at the window's last
+    /// sample (the integrator starts here and takes the samples after it).
+    pub state: NavState,
+    /// The covariance of `φ` \[rad²\], NED, full (the alignment's, inflated when its
+    /// innovations were too large).
+    pub p_attitude: Matrix3<f64>,
+    /// The gyro bias the alignment estimated, body \[rad/s\] (for the compensation).
+    pub gyro_bias: Vector3<f64>,
+    /// Its one-sigma per axis \[rad/s\] (the prior where the bias is not observable at rest).
+    pub gyro_bias_sigma: Vector3<f64>,
+    /// The accelerometer bias the alignment estimated, body \[m/s^2\].
+    pub accel_bias: Vector3<f64>,
+    /// Its one-sigma per axis \[m/s^2\].
+    pub accel_bias_sigma: Vector3<f64>,
+    /// How many samples the window had: the integrator takes `samples[count..]`.
+    pub count: usize,
+    /// The fine alignment itself (heading, pitch, roll and their sigmas, innovation ratio).
+    pub alignment: FineAlignment,
+}
+
+/// The fine alignment's settings from the filter's error specification: the angle and
+/// velocity random walks are the largest of the axes' noise densities; the bias priors the
+/// largest one-sigma of what acts as a constant bias at rest — gyro: the bias with the
+/// instability and the g-sensitivity times gravity, accelerometer: the bias with the
+/// instability and the scale factor times gravity (misalignments are left out, as in the
+/// filter). The update period, the attitude prior and the zero-velocity sigma are
+/// [`FineConfig::default`]'s.
+pub fn fine_config(spec: &ErrorSpec) -> FineConfig {
+    let (g, a) = (&spec.imu.gyro, &spec.imu.accel);
+    let g0 = 9.80665;
+    let largest = |v: Vector3<f64>| v.amax();
+    let g_sensitivity = (0..3)
+        .map(|k| spec.imu.g_sensitivity.row(k).norm() * g0)
+        .fold(0.0, f64::max);
+    let gyro_bias = (0..3)
+        .map(|k| g.bias[k].hypot(g.bias_instability[k]).hypot(g_sensitivity))
+        .fold(0.0, f64::max);
+    let accel_bias = (0..3)
+        .map(|k| {
+            a.bias[k]
+                .hypot(a.bias_instability[k])
+                .hypot(a.scale_factor[k] * g0)
+        })
+        .fold(0.0, f64::max);
+    FineConfig {
+        arw: largest(g.noise_density),
+        vrw: largest(a.noise_density),
+        gyro_bias_sigma: gyro_bias,
+        accel_bias_sigma: accel_bias,
+        ..FineConfig::default()
+    }
+}
+
+/// The filter's start from a static alignment (module docs): the first `seconds` \[s\] of
+/// `samples` (increments, the vehicle at rest; the window ends at the sample nearest
+/// `seconds` after the first one's interval began) at the known `position` (latitude,
+/// longitude \[rad\], height \[m\]), coarse then fine alignment with `config` (e.g.
+/// [`fine_config`] of the filter's spec).
+///
+/// # Errors
+/// - [`Error::Invalid`] naming `"seconds"` when below [`MIN_ALIGNMENT_SECONDS`] or longer
+///   than the samples; [`Error::NonFinite`] or [`Error::OutOfRange`] naming `"position"`;
+/// - naming `"samples"` and the row: counts or ESG readouts, a non-finite increment or time,
+///   a time not after the previous one, an interval more than 10 % from the window's mean;
+///   the vehicle not at rest: the first one-second block whose mean specific force departs
+///   from the window's (its time in the message), a mean specific force that is not gravity
+///   or a mean rate far above the Earth rate (the window's span in the message); a heading
+///   sigma above [`MAX_ALIGNED_HEADING_SIGMA`] (the IMU cannot gyrocompass here);
+/// - those of [`fine_alignment`] for `config` and near a pole (naming `"lat"`).
+pub fn static_start(
+    samples: &[Sample],
+    seconds: f64,
+    position: &Vector3<f64>,
+    config: &FineConfig,
+) -> Result<StaticStart> {
+    check_all_finite("position", position.iter())?;
+    crate::error::check_latitude("position", position.x)?;
+    if !(seconds.is_finite() && seconds >= MIN_ALIGNMENT_SECONDS) {
+        return Err(Error::invalid(
+            "seconds",
+            format!(
+                "the alignment needs at least {MIN_ALIGNMENT_SECONDS} s at rest, got {seconds}"
+            ),
+        ));
+    }
+    let window = window(samples, seconds)?;
+    let (dtheta, dv) = increments(&samples[..window])?;
+    let times = |i: usize| samples[i.min(window - 1)].t;
+    let span = || format!("the window {} s to {} s", times(0), times(window - 1));
+    let dt = (times(window - 1) - times(0)) / (window - 1) as f64;
+    for i in 1..window {
+        let step = times(i) - times(i - 1);
+        if (step - dt).abs() > 0.1 * dt {
+            return Err(Error::Invalid {
+                arg: "samples",
+                row: Row(Some(i)),
+                reason: format!(
+                    "the interval {step} s at t = {} s is more than 10 % from the window's mean \
+                     {dt} s: the static alignment needs a steady rate",
+                    times(i)
+                ),
+            });
+        }
+    }
+    let total = window as f64 * dt;
+    let f_b = dv.iter().sum::<Vector3<f64>>() / total;
+    let omega_b = dtheta.iter().sum::<Vector3<f64>>() / total;
+    let at_rest = |e: Error| match e {
+        Error::Invalid {
+            row: Row(Some(i)),
+            reason,
+            ..
+        } => Error::Invalid {
+            arg: "samples",
+            row: Row(Some(i)),
+            reason: format!("at t = {} s: {reason}", times(i)),
+        },
+        Error::Invalid {
+            arg: "f_b" | "omega_b" | "delta_v" | "delta_theta",
+            reason,
+            ..
+        } => Error::invalid("samples", format!("over {}: {reason}", span())),
+        other => other,
+    };
+    let (lat, h) = (position.x, position.z);
+    if lat.cos() < MIN_HORIZONTAL_EARTH_RATE {
+        return Err(Error::invalid(
+            "position",
+            "too near a pole for gyrocompassing: start from an initial state",
+        ));
+    }
+    let coarse = coarse_alignment(&f_b, &omega_b, lat, h).map_err(at_rest)?;
+    let fine = fine_alignment(&dtheta, &dv, dt, lat, h, &coarse.c_nb, config).map_err(at_rest)?;
+    let a = &fine.attitude;
+    if !(a.heading_sigma <= MAX_ALIGNED_HEADING_SIGMA) {
+        return Err(Error::invalid(
+            "samples",
+            format!(
+                "over {} the alignment leaves a heading sigma of {:.1} deg (above {:.0} deg): \
+                 the gyros cannot gyrocompass here (bias {:.2} deg/h against the Earth rate's \
+                 horizontal {:.2} deg/h); start in motion or from an initial state",
+                span(),
+                a.heading_sigma.to_degrees(),
+                MAX_ALIGNED_HEADING_SIGMA.to_degrees(),
+                (config.gyro_bias_sigma * 3600.0).to_degrees(),
+                (crate::earth::WGS84.omega_ie * lat.cos() * 3600.0).to_degrees()
+            ),
+        ));
+    }
+    let state = NavState {
+        t: times(window - 1),
+        lat,
+        lon: position.y,
+        h,
+        v_n: Vector3::zeros(),
+        q_nb: a.q_nb,
+    };
+    Ok(StaticStart {
+        state,
+        p_attitude: a.phi_covariance,
+        gyro_bias: fine.gyro_bias,
+        gyro_bias_sigma: fine.gyro_bias_sigma,
+        accel_bias: fine.accel_bias,
+        accel_bias_sigma: fine.accel_bias_sigma,
+        count: window,
+        alignment: fine,
+    })
+}
+
+/// The number of samples in the first `seconds` (the window ends at the sample nearest
+/// `seconds` after the first interval began, from the first interval's length).
+fn window(samples: &[Sample], seconds: f64) -> Result<usize> {
+    let (Some(first), Some(second)) = (samples.first(), samples.get(1)) else {
+        return Err(Error::invalid(
+            "seconds",
+            format!("{} samples cover no {seconds} s", samples.len()),
+        ));
+    };
+    for (i, s) in samples.iter().enumerate().take(2) {
+        if !s.t.is_finite() {
+            return Err(Error::NonFinite {
+                arg: "samples",
+                row: Row(Some(i)),
+                value: s.t,
+            });
+        }
+    }
+    let dt0 = second.t - first.t;
+    if dt0 <= 0.0 {
+        return Err(Error::Invalid {
+            arg: "samples",
+            row: Row(Some(1)),
+            reason: format!("the time {} s is not after the previous one", second.t),
+        });
+    }
+    let end = first.t - dt0 + seconds;
+    let count = samples.partition_point(|s| s.t <= end + 0.5 * dt0);
+    let last = samples[count.max(1) - 1].t;
+    if last < end - 0.5 * dt0 {
+        return Err(Error::invalid(
+            "seconds",
+            format!(
+                "the samples end at {last} s, before the {seconds} s of the alignment ({end} s)"
+            ),
+        ));
+    }
+    Ok(count)
+}
+
+/// The increments of the window, checked (naming `"samples"` and the row).
+fn increments(samples: &[Sample]) -> Result<(Vec<Vector3<f64>>, Vec<Vector3<f64>>)> {
+    let mut dtheta = Vec::with_capacity(samples.len());
+    let mut dv = Vec::with_capacity(samples.len());
+    let mut t_previous = f64::NEG_INFINITY;
+    for (i, s) in samples.iter().enumerate() {
+        let row = Row(Some(i));
+        let Measured::Increments { dtheta_b, dv_b } = s.measured else {
+            return Err(Error::Invalid {
+                arg: "samples",
+                row,
+                reason: "the static alignment takes increments".into(),
+            });
+        };
+        for &value in dtheta_b.iter().chain(dv_b.iter()).chain([s.t].iter()) {
+            if !value.is_finite() {
+                return Err(Error::NonFinite {
+                    arg: "samples",
+                    row,
+                    value,
+                });
+            }
+        }
+        if s.t <= t_previous {
+            return Err(Error::Invalid {
+                arg: "samples",
+                row,
+                reason: format!("the time {} s is not after the previous one", s.t),
+            });
+        }
+        t_previous = s.t;
+        dtheta.push(dtheta_b);
+        dv.push(dv_b);
+    }
+    Ok((dtheta, dv))
+}
 
 /// A GNSS fix with velocity, for [`InMotionInit::fix`].
 #[derive(Debug, Clone, Copy, PartialEq)]
