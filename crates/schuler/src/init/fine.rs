@@ -188,6 +188,12 @@ pub struct FineAlignment {
     pub covariance_inflation: f64,
     /// Number of filter updates.
     pub updates: usize,
+    /// The filter's covariance at the end, states `φ`, `δv`, gyro drift, accelerometer bias,
+    /// all NED, with the `φ` rows and columns scaled by the square root of
+    /// [`FineAlignment::covariance_inflation`] (so that its `φ` block is the attitude's
+    /// `phi_covariance`): the correlations of the attitude with the drift and bias that
+    /// stay unobservable at rest, for a filter that starts from the alignment.
+    pub covariance: SMatrix<f64, 12, 12>,
 }
 
 /// Check two increment series: equal lengths, at least `min` samples, finite (naming the row).
@@ -461,7 +467,14 @@ pub fn fine_alignment(
     } else {
         1.0
     };
-    let p_phi = p.fixed_view::<3, 3>(0, 0).into_owned() * covariance_inflation;
+    let mut covariance = p;
+    for k in 0..3 {
+        covariance.row_mut(k).scale_mut(covariance_inflation.sqrt());
+        covariance
+            .column_mut(k)
+            .scale_mut(covariance_inflation.sqrt());
+    }
+    let p_phi = covariance.fixed_view::<3, 3>(0, 0).into_owned();
     let c_nb = dcm_from_quat(&q_nb);
     // The drift and bias states are resolved in NED (constant for a vehicle at rest, so that the
     // model's unobservable directions do not turn with the attitude corrections); in body axes:
@@ -481,5 +494,6 @@ pub fn fine_alignment(
         innovation_ratio,
         covariance_inflation,
         updates,
+        covariance,
     })
 }

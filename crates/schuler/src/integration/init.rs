@@ -7,9 +7,14 @@
 //! the Kalman fine alignment ([`crate::init::fine_alignment`], its priors and noise from the
 //! filter's own [`ErrorSpec`], [`fine_config`]). The result is the filter's start: the known
 //! position, zero velocity, the aligned attitude at the window's last sample, the full 3×3
-//! covariance of its `φ` (for [`super::IntegratorConfig::initial_attitude_covariance`]) and
-//! the gyro and accelerometer biases the alignment estimated with the one-sigmas it leaves
-//! (for the compensation and [`super::IntegratorConfig::initial_bias_sigmas`]).
+//! covariance of its `φ`, the gyro and accelerometer biases the alignment estimated (for the
+//! compensation) with the one-sigmas it leaves, and the joint covariance of `φ` and the two
+//! biases (for [`super::IntegratorConfig::initial_attitude_bias_covariance`]). The joint one
+//! matters: at rest the heading error is the east gyro drift over `Ω cos L` and the tilts are
+//! the horizontal accelerometer biases over `g` (Titterton & Weston 2004, eq 10.9-10.11), so
+//! the errors the alignment leaves are correlated with the biases it leaves; a filter started
+//! with them independent is over-confident while the drive separates them (measured in
+//! `docs/derivations/integration.md#initialisation-from-the-static-alignment`).
 //!
 //! **In motion.** The attitude from two vector pairs once the vehicle moves — the specific
 //! force, measured by the accelerometers and known in NED from the GNSS velocity's change and
@@ -31,7 +36,7 @@
 //! The derivations: `docs/derivations/integration.md#initialisation-from-the-static-alignment`
 //! and `docs/derivations/integration.md#in-motion-initialisation`.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use crate::analysis::covariance::ErrorSpec;
 use crate::attitude::{double_vector_attitude, double_vector_covariance};
@@ -68,6 +73,9 @@ pub struct StaticStart {
     pub accel_bias: Vector3<f64>,
     /// Its one-sigma per axis \[m/s^2\].
     pub accel_bias_sigma: Vector3<f64>,
+    /// The joint covariance of `φ` (NED \[rad²\]), the gyro bias and the accelerometer bias
+    /// errors (body, SI) that the alignment leaves, in this order (the filter's states).
+    pub covariance: SMatrix<f64, 9, 9>,
     /// How many samples the window had: the integrator takes `samples[count..]`.
     pub count: usize,
     /// The fine alignment itself (heading, pitch, roll and their sigmas, innovation ratio).
@@ -121,7 +129,8 @@ pub fn fine_config(spec: &ErrorSpec) -> FineConfig {
 ///   the vehicle not at rest: the first one-second block whose mean specific force departs
 ///   from the window's (its time in the message), a mean specific force that is not gravity
 ///   or a mean rate far above the Earth rate (the window's span in the message); a heading
-///   sigma above [`MAX_ALIGNED_HEADING_SIGMA`] (the IMU cannot gyrocompass here);
+///   sigma, or the gyrocompassing limit `gyro_bias_sigma / (Ω cos L)` of `config`, above
+///   [`MAX_ALIGNED_HEADING_SIGMA`] (the IMU cannot gyrocompass here);
 /// - those of [`fine_alignment`] for `config` and near a pole (naming `"lat"`).
 pub fn static_start(
     samples: &[Sample],
@@ -188,7 +197,12 @@ pub fn static_start(
     let coarse = coarse_alignment(&f_b, &omega_b, lat, h).map_err(at_rest)?;
     let fine = fine_alignment(&dtheta, &dv, dt, lat, h, &coarse.c_nb, config).map_err(at_rest)?;
     let a = &fine.attitude;
-    if !(a.heading_sigma <= MAX_ALIGNED_HEADING_SIGMA) {
+    let omega_h = crate::earth::WGS84.omega_ie * lat.cos();
+    // The gyrocompassing limit of the drift prior (the fine alignment's heading sigma stays
+    // below its own prior however poor the gyros).
+    let limit = config.gyro_bias_sigma / omega_h;
+    let heading_sigma = a.heading_sigma.max(limit);
+    if !(heading_sigma <= MAX_ALIGNED_HEADING_SIGMA) {
         return Err(Error::invalid(
             "samples",
             format!(
@@ -196,13 +210,20 @@ pub fn static_start(
                  the gyros cannot gyrocompass here (bias {:.2} deg/h against the Earth rate's \
                  horizontal {:.2} deg/h); start in motion or from an initial state",
                 span(),
-                a.heading_sigma.to_degrees(),
+                heading_sigma.to_degrees(),
                 MAX_ALIGNED_HEADING_SIGMA.to_degrees(),
                 (config.gyro_bias_sigma * 3600.0).to_degrees(),
-                (crate::earth::WGS84.omega_ie * lat.cos() * 3600.0).to_degrees()
+                (omega_h * 3600.0).to_degrees()
             ),
         ));
     }
+    // [φ, ε^n, ∇^n] of the alignment to [φ, ε^b, ∇^b]: C_n^b on the bias blocks.
+    let mut t = SMatrix::<f64, 9, 12>::zeros();
+    t.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
+    let c_bn = a.c_nb.transpose();
+    t.fixed_view_mut::<3, 3>(3, 6).copy_from(&c_bn);
+    t.fixed_view_mut::<3, 3>(6, 9).copy_from(&c_bn);
+    let covariance = t * fine.covariance * t.transpose();
     let state = NavState {
         t: times(window - 1),
         lat,
@@ -218,6 +239,7 @@ pub fn static_start(
         gyro_bias_sigma: fine.gyro_bias_sigma,
         accel_bias: fine.accel_bias,
         accel_bias_sigma: fine.accel_bias_sigma,
+        covariance: (covariance + covariance.transpose()) * 0.5,
         count: window,
         alignment: fine,
     })

@@ -17,7 +17,7 @@
 //! The state, the covariance, the sensor estimates and each update's innovation are readable
 //! after every step. The derivation and what is measured: `docs/derivations/integration.md`.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::filter::{Filter, Gate, UpdateOutcome};
 use super::measurements::Measurement;
@@ -79,13 +79,12 @@ pub struct IntegratorConfig {
     /// \[rad\]) and the instrument errors: `Q` and the initial sigmas of the bias and scale
     /// states (bias and instability together).
     pub spec: ErrorSpec,
-    /// A full initial covariance of `φ` \[rad²\], NED, in place of the diagonal of
-    /// `spec.attitude` (the static alignment's, [`super::init::StaticStart::p_attitude`]).
-    pub initial_attitude_covariance: Option<Matrix3<f64>>,
-    /// Initial one-sigmas of the gyro \[rad/s\] and accelerometer \[m/s^2\] bias states, body,
-    /// in place of `spec`'s bias with instability (what the static alignment leaves,
-    /// [`super::init::StaticStart::gyro_bias_sigma`] and `accel_bias_sigma`).
-    pub initial_bias_sigmas: Option<[Vector3<f64>; 2]>,
+    /// A full initial covariance of `φ` (NED \[rad²\]), the gyro bias and the accelerometer
+    /// bias states (body, SI), in this order, in place of the diagonal of `spec.attitude` and
+    /// of `spec`'s biases with their instability: the static alignment's
+    /// ([`super::init::StaticStart::covariance`]), whose attitude is correlated with the
+    /// biases it could not observe at rest.
+    pub initial_attitude_bias_covariance: Option<SMatrix<f64, 9, 9>>,
     /// The initial installation estimates (lever arms, time offset, odometer scale factor;
     /// the biases and scale factors come from the navigator's compensation).
     pub sensors: SensorEstimates,
@@ -114,8 +113,7 @@ impl IntegratorConfig {
             layout: StateLayout::core(),
             model: ErrorModel::default(),
             spec,
-            initial_attitude_covariance: None,
-            initial_bias_sigmas: None,
+            initial_attitude_bias_covariance: None,
             sensors: SensorEstimates::default(),
             sigma_gnss_lever_arm: 0.0,
             sigma_time_offset: 0.0,
@@ -179,14 +177,14 @@ where
     /// A navigator from `initial` with `nav_config` and `compensation`, and the filter of
     /// `config` (`N` must be `config.layout.dim()`), handing its epochs to `sink`. The
     /// initial covariance is diagonal, from the one-sigmas of `config`, but for the attitude
-    /// block and the bias sigmas when `config` gives them.
+    /// and bias states when `config` gives their covariance.
     ///
     /// # Errors
     /// Those of [`Navigator::new`] and [`Process::new`]; [`Error::Invalid`] naming
     /// `"mechanization"` unless the geographic or the wander-azimuth frame,
     /// `"propagation_interval"` or `"max_lag"` unless positive and finite, and those of
     /// [`Gate::new`]; [`Error::NonFinite`] or [`Error::Invalid`] naming the one-sigma that is
-    /// not finite or negative; [`Error::Invalid`] naming `"initial_attitude_covariance"`
+    /// not finite or negative; [`Error::Invalid`] naming `"initial_attitude_bias_covariance"`
     /// unless finite, symmetric and positive semi-definite.
     pub fn with_sink(
         initial: NavState,
@@ -461,17 +459,17 @@ fn initial_covariance<const N: usize>(
     };
     put("position", POSITION, spec.position.component_div(&d).abs())?;
     put("velocity", VELOCITY, spec.velocity)?;
-    if config.initial_attitude_covariance.is_none() {
-        put("attitude", ATTITUDE, spec.attitude)?;
-    }
     let (g, a) = (&spec.imu.gyro, &spec.imu.accel);
-    let hypot = |x: &Vector3<f64>, y: &Vector3<f64>| x.zip_map(y, f64::hypot);
-    let [gyro_bias, accel_bias] = config.initial_bias_sigmas.unwrap_or([
-        hypot(&g.bias, &g.bias_instability),
-        hypot(&a.bias, &a.bias_instability),
-    ]);
-    put("gyro.bias", GYRO_BIAS, gyro_bias)?;
-    put("accel.bias", ACCEL_BIAS, accel_bias)?;
+    if config.initial_attitude_bias_covariance.is_none() {
+        let hypot = |x: &Vector3<f64>, y: &Vector3<f64>| x.zip_map(y, f64::hypot);
+        put("attitude", ATTITUDE, spec.attitude)?;
+        put("gyro.bias", GYRO_BIAS, hypot(&g.bias, &g.bias_instability))?;
+        put(
+            "accel.bias",
+            ACCEL_BIAS,
+            hypot(&a.bias, &a.bias_instability),
+        )?;
+    }
     let l = &config.layout;
     for (block, arg, sigma) in [
         (Block::GyroScale, "gyro.scale_factor", g.scale_factor),
@@ -491,9 +489,11 @@ fn initial_covariance<const N: usize>(
             put(arg, at, sigma)?;
         }
     }
-    if let Some(c) = &config.initial_attitude_covariance {
-        p.fixed_view_mut::<3, 3>(ATTITUDE, ATTITUDE)
-            .copy_from(&check_covariance("initial_attitude_covariance", c)?);
+    if let Some(c) = &config.initial_attitude_bias_covariance {
+        // φ, gyro bias, accelerometer bias are contiguous states.
+        debug_assert!(GYRO_BIAS == ATTITUDE + 3 && ACCEL_BIAS == ATTITUDE + 6);
+        p.fixed_view_mut::<9, 9>(ATTITUDE, ATTITUDE)
+            .copy_from(&check_covariance("initial_attitude_bias_covariance", c)?);
     }
     for (block, arg, sigma) in [
         (
@@ -516,7 +516,7 @@ fn initial_covariance<const N: usize>(
 }
 
 /// `c` if finite, symmetric (to 1e-9 of its largest element) and positive semi-definite.
-fn check_covariance(arg: &'static str, c: &Matrix3<f64>) -> Result<Matrix3<f64>> {
+fn check_covariance(arg: &'static str, c: &SMatrix<f64, 9, 9>) -> Result<SMatrix<f64, 9, 9>> {
     crate::error::check_all_finite(arg, c.iter())?;
     let scale = c.amax();
     if (c - c.transpose()).amax() > 1e-9 * scale {

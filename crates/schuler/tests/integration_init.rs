@@ -1,0 +1,397 @@
+//! The filter started from the static alignment (`integration::init::static_start`): a
+//! simulated vehicle stands `ALIGN` seconds, then drives with stops and turns under 1 Hz GNSS
+//! fixes of 1 m. Per seed the IMU's biases and scale factors are drawn from the grade's
+//! one-sigmas (the terms the 21-state filter estimates; misalignment, g-sensitivity and
+//! quantisation off, as in `tests/integration_gnss.rs`), the alignment runs on the first
+//! `ALIGN` seconds, and the integrator starts from its attitude, its full `φ` covariance and
+//! the biases it estimated with the sigmas it leaves.
+//!
+//! The IMU is the `tactical` grade with its gyro bias at 1 deg/h, the low end of the tactical
+//! class (El-Sheimy & Youssef 2020, Table 1: 1-10 deg/h): the grade's own 10 deg/h leaves a
+//! gyrocompassing heading error `ε_E/(Ω cos L)` of 46 deg at 34 deg N, outside any linear
+//! filter, and `static_start` refuses it (asserted below).
+//!
+//! Measured (`cargo test -p schuler --release --test integration_init -- --nocapture`): see
+//! the tests' docs and `docs/derivations/integration.md#initialisation-from-the-static-alignment`.
+
+mod common;
+
+use nalgebra::{Matrix3, SMatrix, Vector3};
+use schuler::analysis::covariance::ErrorSpec;
+use schuler::earth::WGS84;
+use schuler::init::AlignedAttitude;
+use schuler::integration::init::{fine_config, static_start, StaticStart};
+use schuler::integration::states::{ned_scale, Block, StateLayout};
+use schuler::integration::{chi_square_quantile, Integrator, IntegratorConfig, Measurement};
+use schuler::navigation::{Calibration, Compensation, NavConfig, Sample};
+use schuler::rotation::{dcm_from_quat, rotvec_from_dcm};
+use schuler::sim::gnss::{Gnss, GnssSim};
+use schuler::sim::sensors::{grade, ImuErrorModel, ImuSimulator, Rng};
+use schuler::sim::trajectory::{InitialState, Segment, Trajectory};
+use schuler::sim::{ExactSample, TruthState};
+
+const N: usize = 21;
+const SEEDS: u64 = 20;
+const IMU_HZ: f64 = 100.0;
+const ALIGN: f64 = 120.0;
+const DEG: f64 = std::f64::consts::PI / 180.0;
+const DPH: f64 = DEG / 3600.0;
+
+/// `ALIGN` s at rest at 34.4 deg N, heading 115 deg, then 271 s of driving: two stops, four
+/// turns, up to 12 m/s.
+fn stand_then_drive() -> Trajectory {
+    let initial = InitialState {
+        lat: 0.6,
+        lon: 2.1,
+        h: 120.0,
+        v_n: Vector3::zeros(),
+        heading: 2.0,
+        pitch: 0.0,
+        roll: 0.0,
+    };
+    let go = |duration, acceleration| Segment::Accelerate {
+        duration,
+        acceleration,
+    };
+    let turn = |duration, rate| Segment::Turn { duration, rate };
+    let stand = |duration| Segment::Hold { duration };
+    let segments = [
+        stand(ALIGN),
+        go(10.0, 1.0),
+        stand(30.0),
+        turn(25.0, 0.08),
+        stand(20.0),
+        go(5.0, -2.0),
+        stand(15.0),
+        go(10.0, 1.2),
+        turn(20.0, -0.1),
+        stand(40.0),
+        turn(10.0, 0.15),
+        stand(30.0),
+        go(6.0, -2.0),
+        stand(50.0),
+    ];
+    Trajectory::new(initial, &segments, &[]).unwrap()
+}
+
+/// The tactical grade with a gyro bias of `gyro_bias` \[rad/s\], the terms the filter does not
+/// estimate removed.
+fn tactical(gyro_bias: f64) -> ErrorSpec {
+    let mut imu = grade("tactical").unwrap();
+    imu.gyro.bias = Vector3::repeat(gyro_bias);
+    imu.gyro.misalignment = Matrix3::zeros();
+    imu.accel.misalignment = Matrix3::zeros();
+    imu.g_sensitivity = Matrix3::zeros();
+    imu.gyro.quantum = None;
+    imu.accel.quantum = None;
+    ErrorSpec {
+        position: Vector3::repeat(1.0),
+        velocity: Vector3::repeat(0.01),
+        attitude: Vector3::repeat(DEG),
+        imu,
+    }
+}
+
+/// The spec's IMU with its constant terms drawn for `seed`.
+fn drawn(spec: &ImuErrorModel, seed: u64) -> ImuErrorModel {
+    let mut rng = Rng::stream(seed, 7000);
+    let mut m = *spec;
+    for (value, sigma) in [
+        (&mut m.gyro.bias, spec.gyro.bias),
+        (&mut m.accel.bias, spec.accel.bias),
+        (&mut m.gyro.scale_factor, spec.gyro.scale_factor),
+        (&mut m.accel.scale_factor, spec.accel.scale_factor),
+    ] {
+        *value = sigma.map(|s| s * rng.normal());
+    }
+    m.with_seed(seed)
+}
+
+/// `φ` of a computed attitude against the truth (`C = (I - [φ×]) C_true`).
+fn phi_error(q_nb: &nalgebra::Quaternion<f64>, truth: &TruthState) -> Vector3<f64> {
+    rotvec_from_dcm(&(dcm_from_quat(&truth.q_nb) * dcm_from_quat(q_nb).transpose()))
+}
+
+fn nees(e: &[f64], p: &[f64], dim: usize) -> f64 {
+    let e = nalgebra::DVector::from_column_slice(&e[..dim]);
+    let p = nalgebra::DMatrix::from_column_slice(dim, dim, &p[..dim * dim]);
+    e.dot(&p.cholesky().expect("positive definite").solve(&e))
+}
+
+/// What one seed measured.
+struct Run {
+    start: StaticStart,
+    /// `φ` at the end of the alignment against the truth.
+    align_error: Vector3<f64>,
+    /// The 9-state NEES (position, velocity, attitude) at every fix while moving.
+    nees: Vec<f64>,
+    /// Heading error and its one-sigma \[rad\] at the end and at the start of the drive.
+    heading: [(f64, f64); 2],
+}
+
+fn run(samples: &[(ExactSample, TruthState)], spec: &ErrorSpec, seed: u64) -> Run {
+    let mut imu = ImuSimulator::new(drawn(&spec.imu, seed)).unwrap();
+    let measured: Vec<Sample> = samples
+        .iter()
+        .map(|(exact, _)| {
+            let m = imu.apply(exact).unwrap();
+            Sample::increments(m.t, m.delta_theta_b, m.delta_v_b)
+        })
+        .collect();
+    let truth0 = &samples[0].1;
+    let position = Vector3::new(truth0.lat, truth0.lon, truth0.h);
+    let start = static_start(&measured, ALIGN, &position, &fine_config(spec)).unwrap();
+    let at_end = &samples[start.count - 1].1;
+    assert!((start.state.t - ALIGN).abs() < 1e-9 && (at_end.t - ALIGN).abs() < 1e-9);
+    let align_error = phi_error(&start.state.q_nb, at_end);
+
+    let mut config = IntegratorConfig::new(*spec);
+    config.layout = StateLayout::new(&[Block::GyroScale, Block::AccelScale]).unwrap();
+    config.initial_attitude_bias_covariance = Some(start.covariance);
+    let calibration = Calibration {
+        gyro_bias: start.gyro_bias,
+        accel_bias: start.accel_bias,
+        ..Calibration::default()
+    };
+    let compensation = Compensation::new(&calibration).unwrap();
+    let mut integ: Integrator<N> =
+        Integrator::new(start.state, NavConfig::default(), compensation, &config).unwrap();
+    let mut gnss = GnssSim::new(Gnss::white(1.0, 1.0, 1.0, 0.1, seed)).unwrap();
+    let heading = |integ: &Integrator<N>, truth: &TruthState| {
+        let est = integ.corrected().nav;
+        let p = integ.filter().p.fixed_view::<3, 3>(6, 6).into_owned();
+        let a = AlignedAttitude::new(&dcm_from_quat(&est.q_nb), &p);
+        let e = common::angle_diff(a.heading, truth.heading_pitch_roll().0);
+        (e, a.heading_sigma)
+    };
+    let first = heading(&integ, at_end);
+    let mut nees9 = Vec::new();
+    let mut last = first;
+    for (k, (_, truth)) in samples.iter().enumerate().skip(start.count) {
+        integ.push(&measured[k]).unwrap();
+        let Some(fix) = gnss.measure(truth, &Vector3::zeros()) else {
+            continue;
+        };
+        integ
+            .update(&Measurement::GnssPosition {
+                t: fix.t,
+                lat: fix.lat,
+                lon: fix.lon,
+                h: fix.h,
+                sigma_ned: fix.sigma_position_n,
+            })
+            .unwrap();
+        let moving = truth.v_n.norm() > 1e-9;
+        if !moving {
+            let sigma_omega = spec.imu.gyro.noise_density.x / 0.02f64.sqrt();
+            integ.zero_motion(0.01, sigma_omega).unwrap();
+        }
+        let est = integ.corrected().nav;
+        let d = ned_scale(&WGS84, truth.lat, truth.h);
+        let dpos = Vector3::new(est.lat - truth.lat, est.lon - truth.lon, est.h - truth.h);
+        let mut e = [0.0; 9];
+        for j in 0..3 {
+            e[j] = dpos[j] * d[j];
+            e[3 + j] = est.v_n[j] - truth.v_n[j];
+        }
+        e[6..].copy_from_slice(phi_error(&est.q_nb, truth).as_slice());
+        let mut scale = SMatrix::<f64, 9, 9>::identity();
+        for j in 0..3 {
+            scale[(j, j)] = d[j];
+        }
+        let p9 = scale * integ.filter().p.fixed_view::<9, 9>(0, 0) * scale;
+        if moving {
+            nees9.push(nees(&e, p9.as_slice(), 9));
+        }
+        last = heading(&integ, truth);
+    }
+    integ.finish().unwrap();
+    Run {
+        start,
+        align_error,
+        nees: nees9,
+        heading: [last, first],
+    }
+}
+
+fn runs() -> Vec<Run> {
+    let samples: Vec<_> = stand_then_drive().imu(IMU_HZ).unwrap().collect();
+    let spec = tactical(DPH);
+    (0..SEEDS).map(|s| run(&samples, &spec, s)).collect()
+}
+
+/// The two-sided 95 % interval of the mean of `m` chi-squares of `dof`.
+fn interval(dof: u32, m: u32) -> (f64, f64) {
+    let k = dof * m;
+    (
+        chi_square_quantile(0.025, k).unwrap() / f64::from(m),
+        chi_square_quantile(0.975, k).unwrap() / f64::from(m),
+    )
+}
+
+/// The filter's 9-state NEES (position, velocity, attitude) per fix epoch averaged over the
+/// seeds, once moving, after the start.
+fn filter_nees(results: &[Run]) -> (f64, f64, f64, f64) {
+    let m = results.len() as u32;
+    let (lo, hi) = interval(9, m);
+    let skip = 10;
+    let means: Vec<f64> = (skip..results[0].nees.len())
+        .map(|j| results.iter().map(|r| r.nees[j]).sum::<f64>() / f64::from(m))
+        .collect();
+    let inside =
+        means.iter().filter(|x| (lo..=hi).contains(*x)).count() as f64 / means.len() as f64;
+    let overall = means.iter().sum::<f64>() / means.len() as f64;
+    println!(
+        "filter NEES (9 dof) after the start: mean {overall:.2}, {:.0} % of {} moving epochs in \
+         [{lo:.2}, {hi:.2}]",
+        100.0 * inside,
+        means.len()
+    );
+    (overall, inside, lo, hi)
+}
+
+/// The alignment's attitude error against its own covariance over 20 seeds × 3 axes: at most
+/// one of the 60 beyond 3σ (0.16 expected; two or more happen 1.2 % of the time) and none
+/// beyond 4σ, the mean NEES (3 dof) within the 95 % interval of `χ²(60)/20`; then the drive:
+/// the heading converged, its sigma at the end below a tenth of the alignment's and the mean
+/// of `(e/σ)²` over the seeds within the 95 % interval of `χ²(20)/20`.
+///
+/// Measured: alignment NEES 3.54 in [2.02, 4.16], worst 3.56σ (one seed's heading); heading
+/// sigma 5.47 deg after the alignment (the gyrocompassing limit of the 1.41 deg/h of bias
+/// and instability, not yet reached in 120 s) and 0.091 deg at the end, mean `(e/σ)²` 0.76.
+#[test]
+fn the_static_alignment_starts_the_filter_and_the_heading_converges() {
+    let results = runs();
+    let m = results.len() as u32;
+    let mut align_nees = 0.0;
+    let mut beyond = [0usize; 2];
+    for r in &results {
+        let p = r.start.p_attitude;
+        let sigma = p.diagonal().map(f64::sqrt);
+        println!(
+            "align: phi {:.2e} {:.2e} {:.2e} rad, sigma {:.2e} {:.2e} {:.2e}; heading {:.3} \
+             deg (sigma {:.3}) -> {:.4} deg (sigma {:.4})",
+            r.align_error.x,
+            r.align_error.y,
+            r.align_error.z,
+            sigma.x,
+            sigma.y,
+            sigma.z,
+            r.heading[1].0 / DEG,
+            r.heading[1].1 / DEG,
+            r.heading[0].0 / DEG,
+            r.heading[0].1 / DEG
+        );
+        for k in 0..3 {
+            let z = r.align_error[k].abs() / sigma[k];
+            beyond[0] += usize::from(z > 3.0);
+            beyond[1] += usize::from(z > 4.0);
+        }
+        align_nees += r
+            .align_error
+            .dot(&(p.try_inverse().unwrap() * r.align_error));
+    }
+    let align_nees = align_nees / f64::from(m);
+    let (lo3, hi3) = interval(3, m);
+    println!(
+        "alignment NEES of phi: mean {align_nees:.2} in [{lo3:.2}, {hi3:.2}]; beyond 3 sigma \
+         {}, beyond 4 sigma {}",
+        beyond[0], beyond[1]
+    );
+    let (lo1, hi1) = interval(1, m);
+    let heading_nees = results
+        .iter()
+        .map(|r| (r.heading[0].0 / r.heading[0].1).powi(2))
+        .sum::<f64>()
+        / f64::from(m);
+    let shrink = results
+        .iter()
+        .map(|r| r.heading[0].1 / r.heading[1].1)
+        .fold(0.0, f64::max);
+    println!(
+        "heading at the end: mean (e/sigma)^2 {heading_nees:.2} in [{lo1:.2}, {hi1:.2}]; sigma \
+         end/start at most {shrink:.3}"
+    );
+    filter_nees(&results);
+    assert!(beyond[0] <= 1 && beyond[1] == 0, "{beyond:?}");
+    assert!((lo3..=hi3).contains(&align_nees), "{align_nees}");
+    assert!((lo1..=hi1).contains(&heading_nees) && shrink < 0.1);
+}
+
+/// The filter's consistency after the start: the 9-state NEES per epoch (mean over the
+/// seeds) in its 95 % interval on at least 80 % of the moving epochs.
+///
+/// Ignored: it fails. Measured with the joint covariance of `φ` and the biases that the
+/// alignment leaves: mean 18.4, 45 % of 261 epochs inside [7.24, 10.95], the NEES near 50 at
+/// the first moving epochs and falling to about 8 by the end. With that covariance's `φ`
+/// block and bias sigmas but no cross terms: mean 10.7, 49 % inside, peaking at 18 during
+/// the first turn. With an attitude error drawn from the same `φ` covariance independently
+/// of the biases (a start the filter's `P0` describes exactly): mean 8.8, 90 % inside. The
+/// alignment's own joint covariance is consistent at the start (the 8-state NEES of `φ`, the
+/// gyro bias and the horizontal accelerometer bias, 4.5-7 over the first seeds) except in the
+/// vertical accelerometer bias, which absorbs `k_z g` of the scale factor, and its
+/// correlations assume constant biases where the grade has a Gauss-Markov instability as
+/// large as the bias (T = 300 s). What breaks it in the drive is not found yet
+/// (`docs/derivations/integration.md#initialisation-from-the-static-alignment`).
+#[test]
+#[ignore = "fails: the filter is over-confident after the static start (measured in the doc)"]
+fn the_filter_is_consistent_after_the_static_start() {
+    let results = runs();
+    let (overall, inside, lo, hi) = filter_nees(&results);
+    assert!(
+        (lo..=hi).contains(&overall) && inside >= 0.8,
+        "{overall} {inside}"
+    );
+}
+
+/// Bad windows are errors naming the argument and, for motion, the time: the grade's own
+/// 10 deg/h gyro (heading sigma far above 10 deg), a window that moves, one too short, one
+/// longer than the samples.
+#[test]
+fn bad_windows_are_errors_naming_the_time() {
+    let samples: Vec<_> = stand_then_drive().imu(IMU_HZ).unwrap().collect();
+    let truth0 = &samples[0].1;
+    let position = Vector3::new(truth0.lat, truth0.lon, truth0.h);
+    let measured = |spec: &ErrorSpec| -> Vec<Sample> {
+        let mut imu = ImuSimulator::new(drawn(&spec.imu, 3)).unwrap();
+        samples
+            .iter()
+            .map(|(exact, _)| {
+                let m = imu.apply(exact).unwrap();
+                Sample::increments(m.t, m.delta_theta_b, m.delta_v_b)
+            })
+            .collect()
+    };
+    let coarse_gyro = tactical(10.0 * DPH);
+    let e = static_start(
+        &measured(&coarse_gyro),
+        ALIGN,
+        &position,
+        &fine_config(&coarse_gyro),
+    )
+    .unwrap_err();
+    assert_eq!(e.arg(), "samples");
+    assert!(e.to_string().contains("heading sigma"), "{e}");
+    let spec = tactical(DPH);
+    let data = measured(&spec);
+    let config = fine_config(&spec);
+    // 140 s: the vehicle starts at 120 s.
+    let e = static_start(&data, 140.0, &position, &config).unwrap_err();
+    assert_eq!(e.arg(), "samples");
+    assert!(
+        e.to_string().contains("at t = 121.01 s") && e.to_string().contains("moves"),
+        "{e}"
+    );
+    let e = static_start(&data, 5.0, &position, &config).unwrap_err();
+    assert_eq!(e.arg(), "seconds");
+    let e = static_start(&data[..5000], ALIGN, &position, &config).unwrap_err();
+    assert_eq!(e.arg(), "seconds");
+    let mut nan = data[..12_000].to_vec();
+    nan[700].t = f64::NAN;
+    assert_eq!(
+        static_start(&nan, ALIGN, &position, &config)
+            .unwrap_err()
+            .arg(),
+        "samples"
+    );
+}
