@@ -202,7 +202,7 @@ pub fn static_start(
     // below its own prior however poor the gyros).
     let limit = config.gyro_bias_sigma / omega_h;
     let heading_sigma = a.heading_sigma.max(limit);
-    if !(heading_sigma <= MAX_ALIGNED_HEADING_SIGMA) {
+    if heading_sigma.is_nan() || heading_sigma > MAX_ALIGNED_HEADING_SIGMA {
         return Err(Error::invalid(
             "samples",
             format!(
@@ -285,8 +285,11 @@ fn window(samples: &[Sample], seconds: f64) -> Result<usize> {
     Ok(count)
 }
 
+/// Angle and velocity increments, one row per sample.
+type Increments = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
 /// The increments of the window, checked (naming `"samples"` and the row).
-fn increments(samples: &[Sample]) -> Result<(Vec<Vector3<f64>>, Vec<Vector3<f64>>)> {
+fn increments(samples: &[Sample]) -> Result<Increments> {
     let mut dtheta = Vec::with_capacity(samples.len());
     let mut dv = Vec::with_capacity(samples.len());
     let mut t_previous = f64::NEG_INFINITY;

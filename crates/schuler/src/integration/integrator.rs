@@ -491,7 +491,7 @@ fn initial_covariance<const N: usize>(
     }
     if let Some(c) = &config.initial_attitude_bias_covariance {
         // φ, gyro bias, accelerometer bias are contiguous states.
-        debug_assert!(GYRO_BIAS == ATTITUDE + 3 && ACCEL_BIAS == ATTITUDE + 6);
+        const { assert!(GYRO_BIAS == ATTITUDE + 3 && ACCEL_BIAS == ATTITUDE + 6) };
         p.fixed_view_mut::<9, 9>(ATTITUDE, ATTITUDE)
             .copy_from(&check_covariance("initial_attitude_bias_covariance", c)?);
     }
