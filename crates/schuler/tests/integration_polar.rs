@@ -81,7 +81,7 @@ fn fly(flight: &Flight, seconds: f64, seed: u64) -> Polar {
             break;
         }
         let k = (m.t * IMU_HZ).round() as u64;
-        if k % IMU_HZ as u64 != 0 {
+        if !k.is_multiple_of(IMU_HZ as u64) {
             continue;
         }
         let (r, _, _) = flight.truth(m.t);
