@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use super::states::{
     ned_scale, Block, Estimate, StateLayout, ACCEL_BIAS, ATTITUDE, GYRO_BIAS, POSITION, VELOCITY,
 };
-use crate::earth::{normal_gravity, omega_en_n, omega_ie_n, WGS84};
+use crate::earth::{normal_gravity, omega_en_n, omega_ie_n, position_matrix, WGS84};
 use crate::error::{check_all_finite, check_finite, Error, Result};
 use crate::rotation::skew;
 
@@ -239,8 +239,10 @@ pub fn predict_gnss_position(est: &Estimate, lag: f64) -> Vector3<f64> {
     Vector3::new(n.lat, n.lon, n.h) + offset.component_div(&d)
 }
 
-/// GNSS position at the antenna (lever arm, lag, time offset), innovation in NED metres
-/// `D (z − y)`; `H` = `D ∂y/∂δx`: `−D` on the position, `Δ I` on `δv`, `−[(C l)×]` on `φ`,
+/// GNSS position at the antenna (lever arm, lag, time offset), innovation in NED metres at
+/// the estimate, `C_e^n (r^e(z) − r^e(p)) − (C_b^n l − v^n Δ)` (to first order `D (z − y)`
+/// of [`predict_gnss_position`], and exact through ECEF at the poles and across the
+/// antimeridian); `H` = `D ∂y/∂δx`: `−D` on the position, `Δ I` on `δv`, `−[(C l)×]` on `φ`,
 /// `C` on the lever arm, `−v^n` on `τ`.
 ///
 /// # Errors
@@ -258,8 +260,13 @@ pub fn gnss_position<const N: usize>(
     let d = ned_scale(&WGS84, n.lat, n.h);
     let mut m = Linearized::new(3);
     m.r = r;
-    m.innovation = (fix - predict_gnss_position(est, lag)).component_mul(&d);
+    // The NED offset of the fix from the prediction through ECEF: regular at the poles and
+    // across the antimeridian, where differences of latitude and longitude are not.
     let c_l = est.c_nb * est.sensors.gnss_lever_arm;
+    let offset = c_l - n.v_n * gnss_lag(est, lag);
+    let c_ne = position_matrix(n.lat, n.lon);
+    let r_e = WGS84.geodetic_to_ecef(n.lat, n.lon, n.h);
+    m.innovation = c_ne * (WGS84.geodetic_to_ecef(fix.x, fix.y, fix.z) - r_e) - offset;
     m.set(0, POSITION, &Matrix3::from_diagonal(&(-d)), 3);
     m.set(0, VELOCITY, &(Matrix3::identity() * gnss_lag(est, lag)), 3);
     m.set(0, ATTITUDE, &(-skew(&c_l)), 3);

@@ -1,6 +1,8 @@
 //! Every measurement model's `H` against central differences of its own nonlinear
 //! prediction, through the same [`Estimate::corrected`] the feedback uses.
 
+use std::f64::consts::{FRAC_PI_2, PI};
+
 use nalgebra::{SVector, Vector3};
 
 use super::*;
@@ -113,10 +115,55 @@ fn gnss_position_h_is_the_derivative_of_its_prediction() {
     let fix = predict_gnss_position(&est, lag) + Vector3::new(1e-6, -1e-6, 2.0);
     let m = gnss_position::<N>(&layout(), &est, &fix, &Vector3::repeat(1.0), lag).unwrap();
     let d = ned_scale(&WGS84, est.nav.lat, est.nav.h);
-    assert!((m.innovation.x - 1e-6 * d.x).abs() < 1e-6 && (m.innovation.z + 2.0).abs() < 1e-9);
+    // The exact NED offset against the first-order `D (z - y)`: 6 m north and 2 m up differ
+    // in the second order only (below `|Δ|²/R` and the normal's turn times the height).
+    let linear = Vector3::new(1e-6 * d.x, -1e-6 * d.y, -2.0);
+    assert!(
+        (m.innovation - linear).amax() < 1e-4,
+        "{}",
+        m.innovation - linear
+    );
     check("gnss_position", &m.h, 3, |e| {
         predict_gnss_position(e, lag).component_mul(&d)
     });
+}
+
+/// The GNSS position innovation is the same for the same geometry turned about the Earth's
+/// axis (so across the antimeridian as away from it: an oracle of symmetry), and at a pole its
+/// length is the fix's distance from the predicted antenna (an ECEF distance).
+#[test]
+fn gnss_position_innovation_is_regular_at_the_antimeridian_and_the_pole() {
+    let innovation = |lat: f64, lon: f64, fix: Vector3<f64>| {
+        let mut est = estimate();
+        est.nav.lat = lat;
+        est.nav.lon = lon;
+        est.nav.h = 0.0;
+        est.sensors.gnss_lever_arm = Vector3::zeros();
+        est.sensors.time_offset = 0.0;
+        gnss_position::<N>(&layout(), &est, &fix, &Vector3::repeat(1.0), 0.0)
+            .unwrap()
+            .innovation
+    };
+    let (lat, dlon) = (0.9, 3e-6);
+    let wrap = |x: f64| (x + PI).rem_euclid(2.0 * PI) - PI;
+    for shift in [0.0, 1.0, PI - 1e-6] {
+        let at = |lon: f64| wrap(lon + shift);
+        let a = innovation(
+            lat,
+            at(-1e-6),
+            Vector3::new(lat + 1e-7, at(-1e-6 + dlon), 10.0),
+        );
+        let b = innovation(lat, -1e-6, Vector3::new(lat + 1e-7, -1e-6 + dlon, 10.0));
+        assert!((a - b).amax() < 1e-6, "shift {shift}: {a} against {b}");
+        assert!(a.y > 11.0 && a.y < 12.0 && (a.z + 10.0).abs() < 1e-3, "{a}");
+    }
+    // 1 m past the North Pole, the estimate 1 m before it on the other meridian.
+    let r = WGS84.geodetic_to_ecef(FRAC_PI_2, 0.0, 0.0);
+    let (lat_e, lon_e, h_e) = WGS84.ecef_to_geodetic(&(r + Vector3::new(-1.0, 0.0, 0.0)));
+    let (lat_f, lon_f, h_f) = WGS84.ecef_to_geodetic(&(r + Vector3::new(1.0, 0.0, 0.0)));
+    assert!(h_e.abs() < 1e-6 && (lon_f - lon_e).abs() > 3.0);
+    let i = innovation(lat_e, lon_e, Vector3::new(lat_f, lon_f, h_f));
+    assert!((i.norm() - 2.0).abs() < 1e-6, "{i}");
 }
 
 #[test]
