@@ -3,13 +3,14 @@
 //! fixes of 1 m. Per seed the IMU's biases and scale factors are drawn from the grade's
 //! one-sigmas (the terms the 21-state filter estimates; misalignment, g-sensitivity and
 //! quantisation off, as in `tests/integration_gnss.rs`), the alignment runs on the first
-//! `ALIGN` seconds, and the integrator starts from its attitude, its full `φ` covariance and
-//! the biases it estimated with the sigmas it leaves.
+//! `ALIGN` seconds, and the integrator starts from its attitude, the biases it estimated and
+//! the joint covariance of the two it leaves.
 //!
-//! The IMU is the `tactical` grade with its gyro bias at 1 deg/h, the low end of the tactical
-//! class (El-Sheimy & Youssef 2020, Table 1: 1-10 deg/h): the grade's own 10 deg/h leaves a
-//! gyrocompassing heading error `ε_E/(Ω cos L)` of 46 deg at 34 deg N, outside any linear
-//! filter, and `static_start` refuses it (asserted below).
+//! The IMU is the `tactical` grade with its gyro bias and instability at 1 deg/h, the low end
+//! of the tactical class (El-Sheimy & Youssef 2020, Table 1: 1-10 deg/h), and at 0.3 deg/h for
+//! the filter's consistency: the grade's own 10 deg/h leaves a gyrocompassing heading error
+//! `ε_E/(Ω cos L)` of 46 deg at 34 deg N, outside any linear filter, and `static_start`
+//! refuses it (asserted below).
 //!
 //! Measured (`cargo test -p schuler --release --test integration_init -- --nocapture`): see
 //! the tests' docs and `docs/derivations/integration.md#initialisation-from-the-static-alignment`.
@@ -20,7 +21,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use schuler::analysis::covariance::ErrorSpec;
 use schuler::earth::WGS84;
 use schuler::init::AlignedAttitude;
-use schuler::integration::init::{fine_config, static_start, StaticStart};
+use schuler::integration::init::{static_start, StaticStart};
 use schuler::integration::states::{ned_scale, Block, StateLayout};
 use schuler::integration::{chi_square_quantile, Integrator, IntegratorConfig, Measurement};
 use schuler::navigation::{Calibration, Compensation, NavConfig, Sample};
@@ -140,7 +141,7 @@ fn run(samples: &[(ExactSample, TruthState)], spec: &ErrorSpec, seed: u64) -> Ru
         .collect();
     let truth0 = &samples[0].1;
     let position = Vector3::new(truth0.lat, truth0.lon, truth0.h);
-    let start = static_start(&measured, ALIGN, &position, &fine_config(spec)).unwrap();
+    let start = static_start(&measured, ALIGN, &position, spec).unwrap();
     let at_end = &samples[start.count - 1].1;
     assert!((start.state.t - ALIGN).abs() < 1e-9 && (at_end.t - ALIGN).abs() < 1e-9);
     let align_error = phi_error(&start.state.q_nb, at_end);
@@ -214,9 +215,11 @@ fn run(samples: &[(ExactSample, TruthState)], spec: &ErrorSpec, seed: u64) -> Ru
     }
 }
 
-fn runs() -> Vec<Run> {
+/// The seeds' runs with a gyro bias and instability of `gyro` \[rad/s\] each.
+fn runs(gyro: f64) -> Vec<Run> {
     let samples: Vec<_> = stand_then_drive().imu(IMU_HZ).unwrap().collect();
-    let spec = tactical(DPH);
+    let mut spec = tactical(gyro);
+    spec.imu.gyro.bias_instability = Vector3::repeat(gyro);
     (0..SEEDS).map(|s| run(&samples, &spec, s)).collect()
 }
 
@@ -229,9 +232,20 @@ fn interval(dof: u32, m: u32) -> (f64, f64) {
     )
 }
 
-/// The filter's 9-state NEES (position, velocity, attitude) per fix epoch averaged over the
-/// seeds, once moving, after the start.
-fn filter_nees(results: &[Run]) -> (f64, f64, f64, f64) {
+/// What the filter's 9-state NEES (position, velocity, attitude) per moving fix epoch,
+/// averaged over the seeds, came to after the start.
+struct Consistency {
+    /// The mean over the epochs.
+    mean: f64,
+    /// The share of epochs inside the 95 % interval.
+    inside: f64,
+    /// The largest epoch's mean.
+    largest: f64,
+    /// The 95 % interval of the mean of the seeds' chi-squares (9 dof).
+    interval: (f64, f64),
+}
+
+fn filter_nees(results: &[Run]) -> Consistency {
     let m = results.len() as u32;
     let (lo, hi) = interval(9, m);
     let skip = 10;
@@ -240,14 +254,20 @@ fn filter_nees(results: &[Run]) -> (f64, f64, f64, f64) {
         .collect();
     let inside =
         means.iter().filter(|x| (lo..=hi).contains(*x)).count() as f64 / means.len() as f64;
-    let overall = means.iter().sum::<f64>() / means.len() as f64;
+    let mean = means.iter().sum::<f64>() / means.len() as f64;
+    let largest = means.iter().fold(0.0f64, |a, b| a.max(*b));
     println!(
-        "filter NEES (9 dof) after the start: mean {overall:.2}, {:.0} % of {} moving epochs in \
-         [{lo:.2}, {hi:.2}]",
+        "filter NEES (9 dof) after the start: mean {mean:.2}, largest {largest:.2}, {:.0} % of \
+         {} moving epochs in [{lo:.2}, {hi:.2}]",
         100.0 * inside,
         means.len()
     );
-    (overall, inside, lo, hi)
+    Consistency {
+        mean,
+        inside,
+        largest,
+        interval: (lo, hi),
+    }
 }
 
 /// The alignment's attitude error against its own covariance over 20 seeds × 3 axes: at most
@@ -261,7 +281,7 @@ fn filter_nees(results: &[Run]) -> (f64, f64, f64, f64) {
 /// and instability, not yet reached in 120 s) and 0.091 deg at the end, mean `(e/σ)²` 0.76.
 #[test]
 fn the_static_alignment_starts_the_filter_and_the_heading_converges() {
-    let results = runs();
+    let results = runs(DPH);
     let m = results.len() as u32;
     let mut align_nees = 0.0;
     let mut beyond = [0usize; 2];
@@ -318,32 +338,51 @@ fn the_static_alignment_starts_the_filter_and_the_heading_converges() {
     assert!((lo1..=hi1).contains(&heading_nees) && shrink < 0.1);
 }
 
-/// The filter's consistency after the start: the 9-state NEES per epoch (mean over the
-/// seeds) in its 95 % interval on at least 80 % of the moving epochs.
+/// The filter after the static start of an IMU whose gyros gyrocompass to 2 deg (bias and
+/// instability 0.3 deg/h each): the 9-state NEES per moving epoch, averaged over the seeds,
+/// never above its 95 % interval (the filter is not over-confident anywhere) and its mean over
+/// the epochs inside it.
 ///
-/// Ignored: it fails. Measured with the joint covariance of `φ` and the biases that the
-/// alignment leaves: mean 18.4, 45 % of 261 epochs inside [7.24, 10.95], the NEES near 50 at
-/// the first moving epochs and falling to about 8 by the end. With that covariance's `φ`
-/// block and bias sigmas but no cross terms: mean 10.7, 49 % inside, peaking at 18 during
-/// the first turn. With an attitude error drawn from the same `φ` covariance independently
-/// of the biases (a start the filter's `P0` describes exactly): mean 8.8, 90 % inside. The
-/// alignment's own joint covariance is consistent at the start (the 8-state NEES of `φ`, the
-/// gyro bias and the horizontal accelerometer bias, 4.5-7 over the first seeds) except in the
-/// vertical accelerometer bias, which absorbs `k_z g` of the scale factor, and its
-/// correlations assume constant biases where the grade has a Gauss-Markov instability as
-/// large as the bias (T = 300 s). What breaks it in the drive is not found yet
-/// (`docs/derivations/integration.md#initialisation-from-the-static-alignment`).
+/// Measured: mean 7.30 in [7.24, 10.95], largest 9.1, 46 % of the epochs inside; the rest are
+/// below the interval. The filter is pessimistic there: the vertical accelerometer bias that
+/// the alignment estimated has absorbed `k_z g` of the scale factor, and the start carries that
+/// as added bias variance, independent of the scale-factor state that cancels it in the drive.
 #[test]
-#[ignore = "fails: the filter is over-confident after the static start (measured in the doc)"]
-fn the_filter_is_consistent_after_the_static_start() {
-    let results = runs();
-    let (overall, inside, lo, hi) = filter_nees(&results);
+fn the_filter_after_the_static_start_is_not_over_confident() {
+    let c = filter_nees(&runs(0.3 * DPH));
+    let (lo, hi) = c.interval;
     assert!(
-        (lo..=hi).contains(&overall) && inside >= 0.8,
-        "{overall} {inside}"
+        (lo..=hi).contains(&c.mean) && c.largest <= hi,
+        "{} {}",
+        c.mean,
+        c.largest
     );
 }
 
+/// With the 1 deg/h gyros (6.5 deg of heading sigma after the alignment) the filter is
+/// over-confident in the first manoeuvres: this asks for the NEES of
+/// [`the_filter_after_the_static_start_is_not_over_confident`] in its 95 % interval on 80 %
+/// of the epochs.
+///
+/// Ignored: it fails. Measured: mean 12.7, 55 % of 261 epochs inside; the mean NEES is 40 in
+/// the first acceleration (the velocity block at 36), 21 in the first turn (the east tilt),
+/// and falls to 8 by the end. A heading error of 6.5 deg (19 deg on one seed) makes the
+/// along-track velocity error `a (cos ψ − 1) t`, second order in `ψ` and left out of the
+/// linear error model, 0.06 to 0.5 m/s in the 10 s acceleration, against the filter's
+/// 0.01-0.02 m/s. The alignment's own covariance is consistent at the start (every state's
+/// error within its sigma, RMS over the seeds 0.7 to 1.2).
+#[test]
+#[ignore = "fails: a 6.5 deg heading sigma is beyond the linear error model in the first manoeuvres"]
+fn the_filter_is_consistent_after_the_static_start_of_a_1_deg_per_hour_imu() {
+    let c = filter_nees(&runs(DPH));
+    let (lo, hi) = c.interval;
+    assert!(
+        (lo..=hi).contains(&c.mean) && c.inside >= 0.8,
+        "{} {}",
+        c.mean,
+        c.inside
+    );
+}
 /// Bad windows are errors naming the argument and, for motion, the time: the grade's own
 /// 10 deg/h gyro (heading sigma far above 10 deg), a window that moves, one too short, one
 /// longer than the samples.
@@ -363,33 +402,26 @@ fn bad_windows_are_errors_naming_the_time() {
             .collect()
     };
     let coarse_gyro = tactical(10.0 * DPH);
-    let e = static_start(
-        &measured(&coarse_gyro),
-        ALIGN,
-        &position,
-        &fine_config(&coarse_gyro),
-    )
-    .unwrap_err();
+    let e = static_start(&measured(&coarse_gyro), ALIGN, &position, &coarse_gyro).unwrap_err();
     assert_eq!(e.arg(), "samples");
     assert!(e.to_string().contains("heading sigma"), "{e}");
     let spec = tactical(DPH);
     let data = measured(&spec);
-    let config = fine_config(&spec);
     // 140 s: the vehicle starts at 120 s.
-    let e = static_start(&data, 140.0, &position, &config).unwrap_err();
+    let e = static_start(&data, 140.0, &position, &spec).unwrap_err();
     assert_eq!(e.arg(), "samples");
     assert!(
         e.to_string().contains("at t = 121.01 s") && e.to_string().contains("moves"),
         "{e}"
     );
-    let e = static_start(&data, 5.0, &position, &config).unwrap_err();
+    let e = static_start(&data, 5.0, &position, &spec).unwrap_err();
     assert_eq!(e.arg(), "seconds");
-    let e = static_start(&data[..5000], ALIGN, &position, &config).unwrap_err();
+    let e = static_start(&data[..5000], ALIGN, &position, &spec).unwrap_err();
     assert_eq!(e.arg(), "seconds");
     let mut nan = data[..12_000].to_vec();
     nan[700].t = f64::NAN;
     assert_eq!(
-        static_start(&nan, ALIGN, &position, &config)
+        static_start(&nan, ALIGN, &position, &spec)
             .unwrap_err()
             .arg(),
         "samples"

@@ -14,7 +14,9 @@
 //! the horizontal accelerometer biases over `g` (Titterton & Weston 2004, eq 10.9-10.11), so
 //! the errors the alignment leaves are correlated with the biases it leaves; a filter started
 //! with them independent is over-confident while the drive separates them (measured in
-//! `docs/derivations/integration.md#initialisation-from-the-static-alignment`).
+//! `docs/derivations/integration.md#initialisation-from-the-static-alignment`). To the
+//! alignment's bias covariance the start adds what its constant biases leave out: the
+//! instability and the accelerometers' scale factor times the specific force at rest.
 //!
 //! **In motion.** The attitude from two vector pairs once the vehicle moves — the specific
 //! force, measured by the accelerometers and known in NED from the GNSS velocity's change and
@@ -118,8 +120,8 @@ pub fn fine_config(spec: &ErrorSpec) -> FineConfig {
 /// The filter's start from a static alignment (module docs): the first `seconds` \[s\] of
 /// `samples` (increments, the vehicle at rest; the window ends at the sample nearest
 /// `seconds` after the first one's interval began) at the known `position` (latitude,
-/// longitude \[rad\], height \[m\]), coarse then fine alignment with `config` (e.g.
-/// [`fine_config`] of the filter's spec).
+/// longitude \[rad\], height \[m\]), coarse then fine alignment with [`fine_config`] of the
+/// filter's `spec`.
 ///
 /// # Errors
 /// - [`Error::Invalid`] naming `"seconds"` when below [`MIN_ALIGNMENT_SECONDS`] or longer
@@ -131,13 +133,15 @@ pub fn fine_config(spec: &ErrorSpec) -> FineConfig {
 ///   or a mean rate far above the Earth rate (the window's span in the message); a heading
 ///   sigma, or the gyrocompassing limit `gyro_bias_sigma / (Ω cos L)` of `config`, above
 ///   [`MAX_ALIGNED_HEADING_SIGMA`] (the IMU cannot gyrocompass here);
-/// - those of [`fine_alignment`] for `config` and near a pole (naming `"lat"`).
+/// - those of [`fine_alignment`] for the settings of `spec` (naming the field of
+///   [`FineConfig`], e.g. `"arw"` for an ideal IMU).
 pub fn static_start(
     samples: &[Sample],
     seconds: f64,
     position: &Vector3<f64>,
-    config: &FineConfig,
+    spec: &ErrorSpec,
 ) -> Result<StaticStart> {
+    let config = &fine_config(spec);
     check_all_finite("position", position.iter())?;
     crate::error::check_latitude("position", position.x)?;
     if !(seconds.is_finite() && seconds >= MIN_ALIGNMENT_SECONDS) {
@@ -195,12 +199,16 @@ pub fn static_start(
         ));
     }
     let coarse = coarse_alignment(&f_b, &omega_b, lat, h).map_err(at_rest)?;
+    // The coarse heading error is the east drift over `Ω cos L` of these same data: a heading
+    // prior independent of the drift prior would count that information twice (an
+    // over-confident heading). A prior ten times the gyrocompassing limit adds 1 % to it.
+    let omega_h = crate::earth::WGS84.omega_ie * lat.cos();
+    let limit = config.gyro_bias_sigma / omega_h;
+    let mut config = *config;
+    config.attitude_sigma.z = config.attitude_sigma.z.max(10.0 * limit);
+    let config = &config;
     let fine = fine_alignment(&dtheta, &dv, dt, lat, h, &coarse.c_nb, config).map_err(at_rest)?;
     let a = &fine.attitude;
-    let omega_h = crate::earth::WGS84.omega_ie * lat.cos();
-    // The gyrocompassing limit of the drift prior (the fine alignment's heading sigma stays
-    // below its own prior however poor the gyros).
-    let limit = config.gyro_bias_sigma / omega_h;
     let heading_sigma = a.heading_sigma.max(limit);
     if heading_sigma.is_nan() || heading_sigma > MAX_ALIGNED_HEADING_SIGMA {
         return Err(Error::invalid(
@@ -223,7 +231,17 @@ pub fn static_start(
     let c_bn = a.c_nb.transpose();
     t.fixed_view_mut::<3, 3>(3, 6).copy_from(&c_bn);
     t.fixed_view_mut::<3, 3>(6, 9).copy_from(&c_bn);
-    let covariance = t * fine.covariance * t.transpose();
+    let mut covariance = t * fine.covariance * t.transpose();
+    // What the alignment's constant biases leave out (module docs): the instability, which
+    // moves the bias away from the window's estimate independently of the attitude, and the
+    // accelerometers' scale factor times the specific force at rest, which the bias
+    // estimate has absorbed and the filter carries as its own state.
+    let (g, acc) = (&spec.imu.gyro, &spec.imu.accel);
+    for k in 0..3 {
+        covariance[(3 + k, 3 + k)] += g.bias_instability[k].powi(2);
+        covariance[(6 + k, 6 + k)] +=
+            acc.bias_instability[k].powi(2) + (acc.scale_factor[k] * f_b[k]).powi(2);
+    }
     let state = NavState {
         t: times(window - 1),
         lat,
