@@ -12,11 +12,12 @@
 //! biases (for [`super::IntegratorConfig::initial_attitude_bias_covariance`]). The joint one
 //! matters: at rest the heading error is the east gyro drift over `Ω cos L` and the tilts are
 //! the horizontal accelerometer biases over `g` (Titterton & Weston 2004, eq 10.9-10.11), so
-//! the errors the alignment leaves are correlated with the biases it leaves; a filter started
-//! with them independent is over-confident while the drive separates them (measured in
-//! `docs/derivations/integration.md#initialisation-from-the-static-alignment`). To the
-//! alignment's bias covariance the start adds what its constant biases leave out: the
-//! instability and the accelerometers' scale factor times the specific force at rest.
+//! the errors the alignment leaves are correlated with the biases it leaves. The fine
+//! alignment's heading prior is raised to ten times the gyrocompassing limit (the coarse
+//! heading already carries the drift of the same data), and to its bias covariance the start
+//! adds what its constant biases leave out: the instability and the accelerometers' scale
+//! factor times the specific force at rest. What is measured:
+//! `docs/derivations/integration.md#initialisation-from-the-static-alignment`.
 //!
 //! **In motion.** The attitude from two vector pairs once the vehicle moves — the specific
 //! force, measured by the accelerometers and known in NED from the GNSS velocity's change and
