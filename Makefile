@@ -58,12 +58,13 @@ $(VENV)/.bench-installed: requirements-bench.txt $(VENV)/.dev-installed
 	$(PY) -m pip install --quiet -r requirements-bench.txt
 	touch $@
 
-# The core's and the readers' benches, then the side-by-side table of bench/README.md
-# (written to target/bench-results.md).
+# The core's and the readers' benches, then the side-by-side tables of bench/README.md
+# (written to target/bench-results.md and target/bench-integration.md).
 bench: build $(VENV)/.bench-installed
 	cargo bench -p schuler
 	cargo bench -p schuler-io
 	$(PY) bench/compare.py
+	$(PY) bench/integration_peers.py --markdown target/bench-integration.md
 
 # The documentation site (mkdocs, --strict: a warning fails) with the Python API from the
 # docstrings, and rustdoc (warnings as errors) copied to site/rust/. Output: site/index.html.
