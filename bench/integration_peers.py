@@ -70,7 +70,7 @@ LEVER_ARM = (0.5, 0.0, -1.2)
 POSITION_SIGMA, VELOCITY_SIGMA, LEVEL_SIGMA, HEADING_SIGMA = 3.0, 0.1, 1e-3, 1e-2
 OUTAGES = {"tactical": (300.0, 60.0, 180.0), "consumer": (300.0, 20.0, 120.0)}
 SETTLE = 60.0  # the all-fixes RMS is taken after the first minute
-OUTPUT_INTERVAL = 0.1  # schuler's output rows [s], inside the outages too
+OUTPUT_INTERVAL = 1.0  # schuler's output rows [s], inside the outages too (its epochs: module docs)
 PROPAGATION = 1.0
 
 

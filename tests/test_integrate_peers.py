@@ -21,18 +21,23 @@ import numpy as np
 import pytest
 
 pytest.importorskip(
-    "pyins", reason="pyins is not installed (PyPI python-ins): pip install -r requirements-bench.txt"
+    "pyins",
+    reason="pyins is not installed (PyPI python-ins): pip install -r requirements-bench.txt",
 )
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 import integration_peers as peers  # noqa: E402
 
+# pyins 1.0.1 calls `DataFrame.transpose(copy=True)` (strapdown.Integrator), deprecated in
+# pandas 3: its warning is pyins's, not ours.
+pytestmark = pytest.mark.filterwarnings("ignore:The copy keyword is deprecated")
+
 SEED = 0
 DURATION = 540.0
 # schuler's RMS of the per-outage drift may exceed pyins's by this share (the spread over
-# seeds of their ratio: test docstring of `test_schuler_drifts_no_more_than_pyins`).
-MARGIN = 0.1
+# seeds of their ratio: `test_schuler_drifts_no_more_than_pyins`).
+MARGIN = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +66,11 @@ def test_pyins_with_all_fixes_is_at_the_fix_noise_level(comparison):
 
 def test_schuler_drifts_no_more_than_pyins(comparison):
     """The RMS over the outages of the largest horizontal error inside each (the KF-GINS
-    metric): schuler's at most pyins's times (1 + MARGIN)."""
+    metric): schuler's at most pyins's times (1 + MARGIN). The two are the same kind of filter
+    on the same model and agree closely: measured over seeds 0-7 (this drive), schuler's RMS
+    over pyins's is 0.979 to 1.013 (mean 1.000, sd 0.012; seed 0: 9.05 m and 9.17 m), so 5 %
+    is four of its standard deviations above the mean, and a filter that drifted more than its
+    peer by a tenth would fail."""
     ours, theirs, _ = comparison.drifts()
     print(f"per-outage horizontal drift: schuler {ours.horizontal}, pyins {theirs.horizontal}")
     print(f"RMS: schuler {ours.rms}, pyins {theirs.rms}")
