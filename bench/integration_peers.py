@@ -37,8 +37,9 @@ largest horizontal and vertical error inside it and their RMS over the outages (
 the KF-GINS paper, Table 2), and schuler's predicted one-sigmas at the outage's end
 (``sqrt(sigma_N^2 + sigma_E^2)``, ``sigma_D``); the IMU samples per second of each filter's call
 (same process, pyins's Numba JIT warmed up on two seconds first). Both solutions are scored at
-the same times: schuler's output rows (``output_interval``), where pyins has a row at every
-sample.
+the same times: schuler's output rows, every second (``output_interval``, inside the outages
+too), where pyins has a row at every sample. Every schuler row is an epoch of its filter (a
+covariance propagation), so rows every second keep its propagation at pyins's rate.
 
 ``python bench/integration_peers.py [--grades tactical consumer] [--seeds 0 1] [--duration S]
 [--markdown FILE]``
@@ -50,6 +51,7 @@ import argparse
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -434,6 +436,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, help="cut the drive to its first S seconds")
     parser.add_argument("--markdown", type=Path, help="also write the table to this file")
     args = parser.parse_args(argv)
+    # pyins 1.0.1 calls `DataFrame.transpose(copy=True)`, deprecated in pandas 3.
+    warnings.filterwarnings("ignore", "The copy keyword is deprecated")
     try:
         import pyins  # noqa: F401
     except ImportError:
