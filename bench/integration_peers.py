@@ -189,7 +189,8 @@ def position_error(sim: Simulation, t: np.ndarray, llh: np.ndarray) -> np.ndarra
     )
 
 
-def run_schuler(drive: Drive, fixes: dict[str, np.ndarray]) -> Run:
+def run_schuler(drive: Drive, fixes: dict[str, np.ndarray], **options: Any) -> Run:
+    """schuler's filter on the drive and ``fixes``; ``options`` go to ``integrate``."""
     sim = drive.sim
     assert sim.measured is not None
     start = time.perf_counter()
@@ -207,6 +208,7 @@ def run_schuler(drive: Drive, fixes: dict[str, np.ndarray]) -> Run:
         states=21,
         propagation_interval=PROPAGATION,
         output_interval=OUTPUT_INTERVAL,
+        **options,
     )
     seconds = time.perf_counter() - start
     nav = result.forward.nav
@@ -336,7 +338,7 @@ def horizontal_rms(run: Run, after: float = SETTLE) -> float:
 class Comparison:
     """Both filters on one drive: all fixes, and with the grade's outages."""
 
-    grade: str
+    drive: Drive
     seed: int
     gaps: list[tuple[float, float]]
     schuler_all: Run
@@ -371,7 +373,7 @@ def compare(
         pyins_all = run_pyins(drive, drive.fixes, schuler_all.t)
     else:
         schuler_all, pyins_all = (before(r, gaps[0][0]) for r in (schuler_out, pyins_out))
-    return Comparison(grade, seed, gaps, schuler_all, pyins_all, schuler_out, pyins_out)
+    return Comparison(drive, seed, gaps, schuler_all, pyins_all, schuler_out, pyins_out)
 
 
 def before(run: Run, t_end: float) -> Run:
@@ -391,7 +393,7 @@ def table(comparisons: list[Comparison]) -> list[str]:
     for c in comparisons:
         ours, theirs, predicted = c.drifts()
         (sh, sv), (ph, pv), (qh, qv) = ours.rms, theirs.rms, predicted.rms
-        start, length, every = OUTAGES[c.grade]
+        start, length, every = OUTAGES[c.drive.grade]
         gaps = f"{len(c.gaps)} × {length:.0f} s every {every:.0f} s from {start:.0f} s"
         for name, rms, (h, v), pred, rate in [
             (
@@ -404,11 +406,11 @@ def table(comparisons: list[Comparison]) -> list[str]:
             ("pyins", horizontal_rms(c.pyins_all), (ph, pv), "–", c.pyins_out.rate),
         ]:
             lines.append(
-                f"| {c.grade} | {c.seed} | {name} | {rms:.3f} | {gaps} | {h:.2f} / {v:.2f} | "
+                f"| {c.drive.grade} | {c.seed} | {name} | {rms:.3f} | {gaps} | {h:.2f} / {v:.2f} | "
                 f"{pred} | {rate:,.0f} |"
             )
         lines.append(
-            f"| {c.grade} | {c.seed} | schuler ÷ pyins | "
+            f"| {c.drive.grade} | {c.seed} | schuler ÷ pyins | "
             f"{horizontal_rms(c.schuler_all) / horizontal_rms(c.pyins_all):.2f} | | "
             f"{sh / ph:.2f} / {sv / pv:.2f} | | {c.schuler_out.rate / c.pyins_out.rate:,.0f} |"
         )
@@ -419,7 +421,9 @@ def per_outage(c: Comparison) -> list[str]:
     """Per outage: both filters' largest horizontal and vertical errors and schuler's
     predicted one-sigmas at its end."""
     ours, theirs, predicted = c.drifts()
-    lines = [f"{c.grade}, seed {c.seed}: outage [s]  schuler H, V [m]  (1σ H, V)  pyins H, V [m]"]
+    lines = [
+        f"{c.drive.grade}, seed {c.seed}: outage [s]  schuler H, V [m]  (1σ H, V)  pyins H, V [m]"
+    ]
     for k, (t0, t1) in enumerate(c.gaps):
         lines.append(
             f"  {t0:6.0f}-{t1:<6.0f}  {ours.horizontal[k]:6.2f} {ours.vertical[k]:6.2f}  "

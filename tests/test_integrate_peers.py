@@ -45,12 +45,18 @@ def comparison() -> peers.Comparison:
     return peers.compare("tactical", SEED, DURATION, all_fixes=False)
 
 
-def test_the_outages_are_the_ones_asked_for(comparison):
+def test_the_outages_are_the_core_s(comparison):
+    """The windows are ``300:60:180`` cut to the drive, the fixes inside them (60 each) are
+    gone from both filters' input, and dropping them here is what the core's own outage
+    windows (``integrate(outages=...)``, ``analysis::outages``) do to schuler's solution."""
     assert comparison.gaps == [(300.0, 360.0), (480.0, 540.0)]
-    fixes_t = peers.make_drive("tactical", SEED, DURATION).fixes["t"]
-    kept = peers.without({"t": fixes_t}, comparison.gaps)["t"]
-    assert len(fixes_t) - len(kept) == 120
-    assert not np.any((kept >= 300.0) & (kept < 360.0))
+    drive = comparison.drive
+    kept = peers.without(drive.fixes, comparison.gaps)
+    assert len(drive.fixes["t"]) - len(kept["t"]) == 120
+    assert not np.any((kept["t"] >= 300.0) & (kept["t"] < 360.0))
+    core = peers.run_schuler(drive, drive.fixes, outages="300:60:180")
+    assert np.array_equal(core.t, comparison.schuler_out.t)
+    assert np.array_equal(core.error_ned, comparison.schuler_out.error_ned)
 
 
 def test_pyins_with_all_fixes_is_at_the_fix_noise_level(comparison):
