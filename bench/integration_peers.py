@@ -268,11 +268,12 @@ def _pyins_inputs(drive: Drive, fixes: dict[str, np.ndarray], end: int) -> tuple
 
 
 def run_pyins(drive: Drive, fixes: dict[str, np.ndarray], at: np.ndarray) -> Run:
-    """pyins's feedback filter, its JIT warmed up on 2 s first; scored at the times ``at``."""
+    """pyins's feedback filter, its JIT warmed up on 2 s first; scored at the times ``at``.
+    Only the filter's call is timed (its DataFrames are made before, as schuler's arrays)."""
     from pyins import filters
 
-    def call(end: int) -> Any:
-        pva, increments, measured = _pyins_inputs(drive, fixes, end)
+    def call(inputs: tuple[Any, ...]) -> Any:
+        pva, increments, measured = inputs
         return filters.run_feedback_filter(
             pva,
             POSITION_SIGMA,
@@ -286,10 +287,11 @@ def run_pyins(drive: Drive, fixes: dict[str, np.ndarray], at: np.ndarray) -> Run
             time_step=PROPAGATION,
         )
 
-    call(int(2 * RATE))
+    call(_pyins_inputs(drive, fixes, int(2 * RATE)))
     n = len(drive.sim.t)
+    inputs = _pyins_inputs(drive, fixes, n)
     start = time.perf_counter()
-    result = call(n)
+    result = call(inputs)
     seconds = time.perf_counter() - start
     trajectory = result.trajectory
     index = np.asarray(trajectory.index, dtype=float)
