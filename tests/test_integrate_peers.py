@@ -6,8 +6,9 @@ set up, on the same increments, fixes, initial state and noise model): the first
 land drive (``examples/profiles/land-drive.toml``: a 120 s rest, accelerations, two turns, a
 slope) at 100 Hz with a tactical IMU (seed ``SEED``) and 1 m / 1 Hz fixes of the antenna; two
 GNSS outages of 60 s, at 300 s and 480 s (``300:60:180``). Everything is scored against the
-simulator's exact truth. pyins runs once, on the fixes with the outages (about 40 s on the
-2-core machine): its rows before the first outage are its solution with all fixes.
+simulator's exact truth. pyins runs once, on the fixes with the outages: its rows before the
+first outage are its solution with all fixes. The file takes 50 to 65 s on the shared 2-core
+machine (measured under a load average of 5 to 7), nearly all of it pyins.
 
 Skipped when pyins (PyPI ``python-ins``, ``requirements-bench.txt``) is not importable.
 """
