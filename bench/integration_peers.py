@@ -342,6 +342,8 @@ class Comparison:
 
     drive: Drive
     seed: int
+    outages: tuple[float, float, float]
+    """Start, length, every [s]."""
     gaps: list[tuple[float, float]]
     schuler_all: Run
     pyins_all: Run
@@ -360,13 +362,18 @@ class Comparison:
 
 
 def compare(
-    grade: str, seed: int, duration: float | None = None, all_fixes: bool = True
+    grade: str,
+    seed: int,
+    duration: float | None = None,
+    all_fixes: bool = True,
+    outages: tuple[float, float, float] | None = None,
 ) -> Comparison:
     """Both filters on the drive of ``grade`` and ``seed``, with all fixes (unless
     ``all_fixes`` is False: the outage run's rows before the first outage stand for it) and
-    with the grade's outages."""
+    with ``outages`` (start, length, every [s]; by default the grade's, ``OUTAGES``)."""
     drive = make_drive(grade, seed, duration)
-    gaps = windows(OUTAGES[grade], float(drive.sim.t[-1]))
+    outages = OUTAGES[grade] if outages is None else outages
+    gaps = windows(outages, float(drive.sim.t[-1]))
     cut = without(drive.fixes, gaps)
     schuler_out = run_schuler(drive, cut)
     pyins_out = run_pyins(drive, cut, schuler_out.t)
@@ -375,7 +382,7 @@ def compare(
         pyins_all = run_pyins(drive, drive.fixes, schuler_all.t)
     else:
         schuler_all, pyins_all = (before(r, gaps[0][0]) for r in (schuler_out, pyins_out))
-    return Comparison(drive, seed, gaps, schuler_all, pyins_all, schuler_out, pyins_out)
+    return Comparison(drive, seed, outages, gaps, schuler_all, pyins_all, schuler_out, pyins_out)
 
 
 def before(run: Run, t_end: float) -> Run:
@@ -395,7 +402,7 @@ def table(comparisons: list[Comparison]) -> list[str]:
     for c in comparisons:
         ours, theirs, predicted = c.drifts()
         (sh, sv), (ph, pv), (qh, qv) = ours.rms, theirs.rms, predicted.rms
-        start, length, every = OUTAGES[c.drive.grade]
+        start, length, every = c.outages
         gaps = f"{len(c.gaps)} × {length:.0f} s every {every:.0f} s from {start:.0f} s"
         for name, rms, (h, v), pred, rate in [
             (
