@@ -65,9 +65,10 @@ def test_the_outages_are_the_core_s(comparison):
 
 def test_pyins_with_all_fixes_is_at_the_fix_noise_level(comparison):
     """Its set-up is right (frames, units, sensor model, lever arm, initial covariance): with
-    every fix (60 s to the first outage at 240 s) pyins's horizontal error RMS is below the fixes' 1 m
-    per axis (their own horizontal RMS is 1.41 m), as schuler's; a set-up error (a sign of the
-    lever arm, degrees for radians, a wrong frame) leaves metres to hundreds of metres."""
+    every fix (60 s to the first outage at 240 s) pyins's horizontal error RMS is below the
+    fixes' 1 m per axis (their own horizontal RMS is 1.41 m), as schuler's; a set-up error (a
+    sign of the lever arm, degrees for radians, a wrong frame) leaves metres to hundreds of
+    metres."""
     ours, theirs = (peers.horizontal_rms(r) for r in (comparison.schuler_all, comparison.pyins_all))
     print(f"horizontal RMS with all fixes: schuler {ours:.3f} m, pyins {theirs:.3f} m")
     assert theirs < peers.GNSS_SIGMA
