@@ -200,7 +200,7 @@ class Bench:
             if probe.returncode != 0:
                 self.pyins = False
                 self.notes.append(
-                    "pyins was not measured: `pip install -r requirements-bench.txt` "
+                    "pyins was not measured: `pip install -r requirements-dev.txt` "
                     "(`make bench` does it)."
                 )
 

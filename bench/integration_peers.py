@@ -454,7 +454,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         import pyins  # noqa: F401
     except ImportError:
-        print("pyins is not installed: `pip install -r requirements-bench.txt`", file=sys.stderr)
+        print("pyins is not installed: `pip install -r requirements-dev.txt`", file=sys.stderr)
         return 1
     comparisons = []
     for grade in args.grades:

@@ -12,7 +12,7 @@ rows before the first outage are its solution with all fixes. The file takes abo
 nearly all of it pyins (its Numba JIT included); on the shared 2-core machine, under a load
 average of 10, 75 to 80 s of wall time.
 
-Skipped when pyins (PyPI ``python-ins``, ``requirements-bench.txt``) is not importable.
+Skipped when pyins (PyPI ``python-ins``, in ``requirements-dev.txt``) is not importable.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import pytest
 
 pytest.importorskip(
     "pyins",
-    reason="pyins is not installed (PyPI python-ins): pip install -r requirements-bench.txt",
+    reason="pyins is not installed (PyPI python-ins): pip install -r requirements-dev.txt",
 )
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
