@@ -44,7 +44,7 @@ use schuler::analysis::outages::{outage_drift, outage_drift_predicted, OutageMet
 use schuler::earth::{normal_gravity, WGS84};
 use schuler::integration::measurements::predict_gnss_position;
 use schuler::integration::rest::{RestConfig, RestDetector};
-use schuler::integration::states::ned_scale;
+use schuler::integration::states::{ned_scale, Block, SensorEstimates, StateLayout};
 use schuler::integration::{chi_square_quantile, Integrator, IntegratorConfig, Measurement};
 use schuler::navigation::{Compensation, NavConfig, NavState, Navigator, Sample};
 use schuler::rotation::quat_from_euler;
@@ -171,8 +171,15 @@ struct Aids {
     clock_sigma: f64,
     /// Zero velocity and zero rate whenever this detector reports rest.
     detector: Option<RestConfig>,
-    /// The GNSS antenna's lever arm, body FRD \[m\].
+    /// The GNSS antenna's lever arm, body FRD \[m\] (the initial estimate when the layout
+    /// has [`Block::GnssLeverArm`]).
     lever_arm: Vector3<f64>,
+    /// The optional state blocks after the 15 core states (the filter's `M` must match).
+    blocks: &'static [Block],
+    /// The initial one-sigma of the time-offset state \[s\] (with [`Block::TimeOffset`]).
+    sigma_time_offset: f64,
+    /// The initial one-sigma of the lever-arm state \[m\] (with [`Block::GnssLeverArm`]).
+    sigma_lever_arm: f64,
 }
 
 /// The errors at the fix times (estimate minus fix, NED \[m\]), the filter's one-sigmas, the
@@ -195,6 +202,12 @@ struct Run {
     checkpoints: Vec<Vector3<f64>>,
     /// Zero-motion updates made.
     rest_updates: usize,
+    /// The sensor and installation estimates at the end.
+    sensors: SensorEstimates,
+    /// The one-sigmas of the states after the core 15 at the end, in layout order.
+    installation_sigma: Vec<f64>,
+    /// `(t, τ, σ_τ)` after each applied fix, when the layout has the time offset.
+    time_offset: Vec<(f64, f64, f64)>,
 }
 
 /// The antenna's position `[L, λ, h]` `lag` before the estimate.
@@ -211,7 +224,7 @@ fn position_at<const M: usize>(integ: &Integrator<M>, lag: f64) -> Vector3<f64> 
 
 /// Drive the filter through the recording: every fix outside an outage is an update, every
 /// fix inside is a reference; `checkpoints` (sorted IMU times) record position and heading.
-fn drive(
+fn drive<const M: usize>(
     imu: &Imu,
     fixes: &[Fix],
     initial: NavState,
@@ -224,11 +237,15 @@ fn drive(
     config.propagation_interval = 0.1;
     config.max_lag = 1.0;
     config.sensors.gnss_lever_arm = aids.lever_arm;
-    let mut integ: Integrator<N> =
+    config.layout = StateLayout::new(aids.blocks).unwrap();
+    config.sigma_time_offset = aids.sigma_time_offset;
+    config.sigma_gnss_lever_arm = aids.sigma_lever_arm;
+    let time_offset = config.layout.offset(Block::TimeOffset);
+    let mut integ: Integrator<M> =
         Integrator::new(initial, nav_config, Compensation::none(), &config).unwrap();
     let sigma_omega = spec.imu.gyro.noise_density.amax() / (2.0 * imu.dt()).sqrt();
     let mut run = Run::default();
-    let mut free: Option<(Navigator, Integrator<N>)> = None;
+    let mut free: Option<(Navigator, Integrator<M>)> = None;
     let mut detector = aids
         .detector
         .map(|c| RestDetector::new(c, normal_gravity(initial.lat, initial.h)).unwrap());
@@ -306,6 +323,11 @@ fn drive(
             if !outcome.accepted {
                 run.rejected.push(fix.t);
             }
+            if let Some(k) = time_offset {
+                let tau = integ.corrected().sensors.time_offset;
+                run.time_offset
+                    .push((fix.t, tau, integ.filter().p[(k, k)].sqrt()));
+            }
         }
         let detected = detector
             .as_ref()
@@ -323,6 +345,8 @@ fn drive(
     }
     integ.finish().unwrap();
     run.rest_updates = rest_updates;
+    run.sensors = *integ.sensors();
+    run.installation_sigma = (N..M).map(|k| integ.filter().p[(k, k)].sqrt()).collect();
     run
 }
 
@@ -346,7 +370,7 @@ fn print_metric(name: &str, m: &OutageMetric) {
 
 /// Katwijk (`shared/data/katwijk/SOURCE.md`): the file's axes are x backward, y right, z up,
 /// so FRD = (−x, y, −z); the fix stamped `t` is the rover at IMU time `t − 2.7 s`.
-fn katwijk() -> Option<(Imu, Vec<Fix>)> {
+fn katwijk(clock_offset: f64) -> Option<(Imu, Vec<Fix>)> {
     let imu_path = common::shared_data("katwijk/imu.csv.gz")?;
     let gnss_path = common::shared_data("katwijk/gnss.csv.gz")?;
     let (_, rows) = read_csv_gz(&imu_path);
@@ -361,7 +385,7 @@ fn katwijk() -> Option<(Imu, Vec<Fix>)> {
     let fixes = rows
         .iter()
         .map(|r| Fix {
-            t: r[c("t")] - KATWIJK_CLOCK_OFFSET,
+            t: r[c("t")] - clock_offset,
             position: Vector3::new(
                 r[c("lat")].to_radians(),
                 r[c("lon")].to_radians(),
@@ -402,7 +426,7 @@ fn carried_back(imu: &Imu, heading: f64, t1: f64, t0: f64, gyro_bias_z: f64) -> 
 
 #[test]
 fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
-    let Some((imu, fixes)) = katwijk() else {
+    let Some((imu, fixes)) = katwijk(KATWIJK_CLOCK_OFFSET) else {
         return;
     };
     let rest = (0.0, 19.0);
@@ -432,6 +456,9 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
         clock_sigma: 0.3,
         detector: None,
         lever_arm: Vector3::zeros(),
+        blocks: &[],
+        sigma_time_offset: 0.0,
+        sigma_lever_arm: 0.0,
     };
     let started = std::time::Instant::now();
     // The course of the RTK track between consecutive fixes 0.3 m or more apart (a rover
@@ -444,7 +471,7 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
         })
         .collect();
     let times: Vec<f64> = courses.iter().map(|c| c.0).collect();
-    let all = drive(&imu, &fixes, initial, spec, base, &times);
+    let all = drive::<N>(&imu, &fixes, initial, spec, base, &times);
     let heading_error = heading_errors(&all, courses.iter().map(|c| c.1));
     let heading_rms = rms(heading_error.iter().copied());
     let sigma_psi = rms(all.heading.iter().map(|h| h.2));
@@ -483,7 +510,7 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
             outages: Some(outages),
             ..base
         };
-        let run = drive(&imu, &fixes, initial, spec, aids, &[]);
+        let run = drive::<N>(&imu, &fixes, initial, spec, aids, &[]);
         let filter = metric(&outages, &run, &run.error);
         let predicted = outage_drift_predicted(&outages, &run.t, &run.sigma).unwrap();
         let raw = metric(&outages, &run, &run.free_raw);
@@ -725,6 +752,9 @@ fn enav_gps_aided_track_is_no_worse_than_the_gps() {
         clock_sigma: 0.0,
         detector: None,
         lever_arm: Vector3::zeros(),
+        blocks: &[],
+        sigma_time_offset: 0.0,
+        sigma_lever_arm: 0.0,
     };
     let started = std::time::Instant::now();
     // A skid-steered rover slips sideways in its turns: the constraint gets 0.2 m/s, half the
@@ -755,7 +785,7 @@ fn enav_gps_aided_track_is_no_worse_than_the_gps() {
         } else {
             &fixes[..]
         };
-        let run = drive(&imu, used, initial, spec, aids, &checkpoints);
+        let run = drive::<N>(&imu, used, initial, spec, aids, &checkpoints);
         let error: Vec<Vector3<f64>> = run
             .checkpoints
             .iter()
@@ -805,5 +835,139 @@ fn enav_gps_aided_track_is_no_worse_than_the_gps() {
         with_nhc.1 < 2.0 * with_nhc.2 + 1f64.to_radians(),
         "{with_nhc:?}"
     );
+    println!("took {:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// The Katwijk filter's start with the fixes moved by `clock_offset`: the IMU, the fixes, the
+/// levelled initial state with the track's heading, the errors.
+fn katwijk_start(clock_offset: f64) -> Option<(Imu, Vec<Fix>, NavState, ErrorSpec)> {
+    let (imu, fixes) = katwijk(clock_offset)?;
+    let rest = (0.0, 19.0);
+    let (w_rest, f_rest, _) = imu.means(rest.0, rest.1);
+    let t0 = imu.t[0];
+    let heading = heading_from_track(&imu, &fixes, t0, w_rest.z);
+    let initial = levelled(t0, &fixes[0].position, &f_rest, heading);
+    let spec = mems_spec(&imu, rest, Vector3::new(0.02, 0.02, 10f64.to_radians()));
+    Some((imu, fixes, initial, spec))
+}
+
+/// The mean NIS of the fixes after `after` (the IMU clock), rejected ones included.
+fn mean_nis(run: &Run, after: f64) -> f64 {
+    let moving: Vec<f64> = run
+        .nis
+        .iter()
+        .filter(|n| n.0 > after)
+        .map(|n| n.1)
+        .collect();
+    moving.iter().sum::<f64>() / moving.len() as f64
+}
+
+#[test]
+fn katwijk_time_offset_estimated_by_the_filter() {
+    let Some((imu, fixes, initial, spec)) = katwijk_start(0.0) else {
+        return;
+    };
+    let base = Aids {
+        rest_until: 19.0,
+        nhc: None,
+        outages: None,
+        clock_sigma: 0.0,
+        detector: None,
+        lever_arm: Vector3::zeros(),
+        blocks: &[Block::TimeOffset],
+        sigma_time_offset: 3.0,
+        sigma_lever_arm: 0.0,
+    };
+    let started = std::time::Instant::now();
+    let report = |name: &str, prior: f64, run: &Run| {
+        let last = run.time_offset.last().unwrap();
+        let at = |t: f64| {
+            let k = run.time_offset.partition_point(|x| x.0 < t);
+            let (_, tau, s) = run.time_offset[k.min(run.time_offset.len() - 1)];
+            format!("{:.2} ± {:.2}", prior + tau, s)
+        };
+        println!(
+            "  {name:<32} τ at 40 s {}, 100 s {}, 200 s {}, end {:.3} ± {:.3} s; rejected {}, \
+             mean NIS after 30 s {:.2}",
+            at(40.0),
+            at(100.0),
+            at(200.0),
+            prior + last.1,
+            last.2,
+            run.rejected.len(),
+            mean_nis(run, 30.0)
+        );
+    };
+    println!("Katwijk GNSS-to-IMU time offset (SOURCE.md: 2.7 ± 0.3 s):");
+    let (source, source_sigma) = (KATWIJK_CLOCK_OFFSET, 0.3);
+    for nhc in [None, Some(0.05), Some(0.02)] {
+        println!(" NHC {nhc:?}");
+        let base = Aids { nhc, ..base };
+        let estimate = |prior: f64, sigma: f64| {
+            let (imu, fixes, initial, spec) = katwijk_start(prior).unwrap();
+            let aids = Aids {
+                sigma_time_offset: sigma,
+                ..base
+            };
+            let run = drive::<16>(&imu, &fixes, initial, spec, aids, &[]);
+            report(
+                &format!("the state from {prior:.1} (σ {sigma:.1} s)"),
+                prior,
+                &run,
+            );
+            let last = run.time_offset.last().unwrap();
+            (prior + last.1, last.2)
+        };
+        // From the files' own clocks (offset 0) the state does not find the offset: the
+        // rover stands for the first 20 s, and where it sets off the fixes and the IMU
+        // disagree by 0.5 m, which the filter explains with its velocity as much as with τ.
+        let (zero, zero_sigma) = estimate(0.0, 3.0);
+        assert!(
+            (zero - source).abs() > 3.0 * zero_sigma + source_sigma,
+            "{zero} ± {zero_sigma}"
+        );
+        // The pre-estimate: the 15-state filter with the fixes moved by each offset of a
+        // grid, scored by the mean NIS of the moving fixes.
+        let step = 0.2;
+        let grid: Vec<(f64, f64)> = (0..=25)
+            .map(|k| {
+                let prior = step * k as f64;
+                let (imu, fixes, initial, spec) = katwijk_start(prior).unwrap();
+                let aids = Aids {
+                    blocks: &[],
+                    ..base
+                };
+                let run = drive::<N>(&imu, &fixes, initial, spec, aids, &[]);
+                (prior, mean_nis(&run, 30.0))
+            })
+            .collect();
+        let line: Vec<String> = grid
+            .iter()
+            .map(|g| format!("{:.1}:{:.2}", g.0, g.1))
+            .collect();
+        println!("  grid of offsets: mean NIS {}", line.join(" "));
+        let best = grid
+            .iter()
+            .fold(grid[0], |b, g| if g.1 < b.1 { *g } else { b });
+        println!("  grid minimum {:.1} s (mean NIS {:.2})", best.0, best.1);
+        // Refined by the state from the grid's minimum (σ: a grid step and a half).
+        let (refined, sigma) = estimate(best.0, 1.5 * step);
+        assert!(
+            (refined - source).abs() < 3.0 * sigma + source_sigma,
+            "{refined} ± {sigma}"
+        );
+        // The spread of the state's result over starts around it: the uncertainty that
+        // its own σ leaves out.
+        let others: Vec<f64> = [2.7, 4.0].map(|p| estimate(p, 1.0).0).to_vec();
+        println!(
+            "  refined {refined:.2} ± {sigma:.2} s; from 2.7 and 4.0: {:.2?}",
+            others
+        );
+        if nhc.is_some() {
+            // With the constraint, the heading ties the gyro to the course of the fixes
+            // (the signal SOURCE.md's 2.7 s comes from): the grid finds it within a step.
+            assert!((best.0 - source).abs() <= source_sigma + step, "{best:?}");
+        }
+    }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
 }
