@@ -696,16 +696,27 @@ fn rms(xs: impl Iterator<Item = f64>) -> f64 {
     (sum / n as f64).sqrt()
 }
 
-#[test]
-fn enav_gps_aided_track_is_no_worse_than_the_gps() {
+/// eNAV run 3 ready to drive: the IMU, the 20 Hz GPS and the fixes used (one a second),
+/// the reference, the levelled initial state and the errors.
+struct EnavStart {
+    imu: Imu,
+    gps: Vec<Fix>,
+    fixes: Vec<Fix>,
+    reference: Vec<(f64, Vector3<f64>, f64)>,
+    initial: NavState,
+    spec: ErrorSpec,
+}
+
+/// The rest of eNAV's start \[s\] (IMU clock).
+const ENAV_REST: (f64, f64) = (0.0, 2.0);
+
+fn enav_start() -> Option<EnavStart> {
     // SOURCE.md: the GPS differs from the reference by 1.7 m RMS horizontally (3.1 m at most)
     // once a constant is removed; its errors are slow (metre-level, correlated over many
     // epochs), so one fix a second with the whole 1.7 m on each axis, and 3 m vertically.
-    let Some((imu, gps, reference)) = enav(Vector3::new(1.7, 1.7, 3.0)) else {
-        return;
-    };
+    let (imu, gps, reference) = enav(Vector3::new(1.7, 1.7, 3.0))?;
     let fixes: Vec<Fix> = gps.iter().step_by(20).copied().collect();
-    let rest = (0.0, 2.0);
+    let rest = ENAV_REST;
     let (w_rest, f_rest, _) = imu.means(rest.0, rest.1);
     // The heading of the reference's first pose (degree-level, SOURCE.md) carried back to
     // t = 0 with the gyro: the GPS alone (1.7 m) gives no usable course before the rover has
@@ -721,6 +732,29 @@ fn enav_gps_aided_track_is_no_worse_than_the_gps() {
     let initial = levelled(imu.t[0], &start, &f_rest, heading);
     let mut spec = mems_spec(&imu, rest, Vector3::new(0.02, 0.02, 3f64.to_radians()));
     spec.position = Vector3::new(1.7, 1.7, 3.0);
+    Some(EnavStart {
+        imu,
+        gps,
+        fixes,
+        reference,
+        initial,
+        spec,
+    })
+}
+
+#[test]
+fn enav_gps_aided_track_is_no_worse_than_the_gps() {
+    let Some(EnavStart {
+        imu,
+        gps,
+        fixes,
+        reference,
+        initial,
+        spec,
+    }) = enav_start()
+    else {
+        return;
+    };
     // The default speed limit (0.5 m/s) is above the rover's driving speed (about 0.4 m/s):
     // it declares rest while the rover drives evenly (RMS 1.83 m instead of 0.96 m); 0.1.
     let mut detector = RestConfig::from_model(&spec.imu, imu.dt(), 0.5).unwrap();
@@ -864,9 +898,9 @@ fn mean_nis(run: &Run, after: f64) -> f64 {
 
 #[test]
 fn katwijk_time_offset_estimated_by_the_filter() {
-    let Some((imu, fixes, initial, spec)) = katwijk_start(0.0) else {
+    if katwijk_start(0.0).is_none() {
         return;
-    };
+    }
     let base = Aids {
         rest_until: 19.0,
         nhc: None,
@@ -967,6 +1001,157 @@ fn katwijk_time_offset_estimated_by_the_filter() {
             // With the constraint, the heading ties the gyro to the course of the fixes
             // (the signal SOURCE.md's 2.7 s comes from): the grid finds it within a step.
             assert!((best.0 - source).abs() <= source_sigma + step, "{best:?}");
+        }
+    }
+    println!("took {:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// The horizontal RMS \[m\] of a run's checkpoints against the reference, its heading error's
+/// RMS and largest \[rad\], and its heading σ's RMS \[rad\].
+fn enav_errors(run: &Run, reference: &[(f64, Vector3<f64>, f64)]) -> (f64, f64, f64, f64) {
+    let horizontal = rms(run
+        .checkpoints
+        .iter()
+        .zip(reference)
+        .map(|(p, r)| ned_offset(p, &r.1).xy().norm()));
+    let heading = heading_errors(run, reference.iter().map(|r| r.2));
+    (
+        horizontal,
+        rms(heading.iter().copied()),
+        heading.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+        rms(run.heading.iter().map(|h| h.2)),
+    )
+}
+
+#[test]
+fn enav_time_offset_and_lever_arm() {
+    let Some(EnavStart {
+        imu,
+        fixes,
+        reference,
+        initial,
+        spec,
+        ..
+    }) = enav_start()
+    else {
+        return;
+    };
+    let checkpoints: Vec<f64> = reference.iter().map(|r| r.0).collect();
+    let started = std::time::Instant::now();
+    let base = Aids {
+        rest_until: 0.0,
+        nhc: None,
+        outages: None,
+        clock_sigma: 0.0,
+        detector: None,
+        lever_arm: Vector3::zeros(),
+        blocks: &[Block::TimeOffset],
+        sigma_time_offset: 1.0,
+        sigma_lever_arm: 0.0,
+    };
+    let shifted = |prior: f64| -> Vec<Fix> {
+        fixes
+            .iter()
+            .map(|f| Fix {
+                t: f.t - prior,
+                ..*f
+            })
+            .filter(|f| f.t > imu.t[0])
+            .collect()
+    };
+    println!("eNAV GPS-to-IMU time offset (SOURCE.md: the GPS lags by 0.3-0.6 s):");
+    let mut taus = Vec::new();
+    for nhc in [None, Some(0.2)] {
+        let base = Aids { nhc, ..base };
+        let grid: Vec<(f64, f64, f64)> = (0..=12)
+            .map(|k| {
+                let prior = 0.1 * k as f64;
+                let aids = Aids {
+                    blocks: &[],
+                    ..base
+                };
+                let run = drive::<N>(&imu, &shifted(prior), initial, spec, aids, &checkpoints);
+                (prior, mean_nis(&run, 10.0), enav_errors(&run, &reference).0)
+            })
+            .collect();
+        let line: Vec<String> = grid
+            .iter()
+            .map(|g| format!("{:.1}:{:.3}/{:.2}", g.0, g.1, g.2))
+            .collect();
+        println!("  NHC {nhc:?}, grid: mean NIS/RMS m {}", line.join(" "));
+        let run = drive::<16>(&imu, &fixes, initial, spec, base, &checkpoints);
+        let (_, tau, sigma) = *run.time_offset.last().unwrap();
+        let e = enav_errors(&run, &reference);
+        println!(
+            "  NHC {nhc:?}, the state from 0 (σ 1 s): τ {tau:.3} ± {sigma:.3} s; RMS {:.2} m, \
+             heading RMS {:.1} deg",
+            e.0,
+            e.1.to_degrees()
+        );
+        // SOURCE.md's lag, 0.45 ± 0.15 s, within 3 σ of the state's estimate. Without the
+        // constraint the state barely learns (σ 0.55 s from 1 s: metre fixes at 0.4 m/s);
+        // with it, the heading ties the gyro's turns to the course of the fixes (σ 0.32 s).
+        assert!((tau - 0.45).abs() < 3.0 * sigma + 0.15, "{tau} ± {sigma}");
+        taus.push(sigma);
+    }
+    assert!(taus[1] < 0.7 * taus[0], "{taus:?}");
+    // NaveGo's lever arm (-0.156, 0.511, 0.004) m is given on the stored axes (which it takes
+    // for FRD): on FRD = (-y, x, z) it is (-0.511, -0.156, 0.004).
+    let navego = Vector3::new(-0.156, 0.511, 0.004);
+    let mapped = Vector3::new(-navego.y, navego.x, navego.z);
+    println!("eNAV GNSS lever arm (NHC 0.2 m/s, no time offset):");
+    let mut nis = Vec::new();
+    let nhc = Aids {
+        nhc: Some(0.2),
+        blocks: &[],
+        ..base
+    };
+    for (name, arm) in [
+        ("zero", Vector3::zeros()),
+        ("NaveGo's, mapped to FRD", mapped),
+        ("its mirror", -mapped),
+        ("NaveGo's, as if FRD", navego),
+    ] {
+        let aids = Aids {
+            lever_arm: arm,
+            ..nhc
+        };
+        let run = drive::<N>(&imu, &fixes, initial, spec, aids, &checkpoints);
+        let e = enav_errors(&run, &reference);
+        println!(
+            "  {name:<24} {:.3?}: mean NIS {:.4}, RMS {:.3} m, heading RMS {:.2} deg",
+            arm.as_slice(),
+            mean_nis(&run, 10.0),
+            e.0,
+            e.1.to_degrees()
+        );
+        nis.push(mean_nis(&run, 10.0));
+    }
+    // The fixes fit worse with the mirror than with NaveGo's mapped arm or none (measured:
+    // mean NIS 0.183 against 0.131 and 0.127; the margin is a fifth).
+    assert!(nis[2] > 1.2 * nis[1].max(nis[0]), "{nis:?}");
+    for (name, aids) in [("GPS", Aids { nhc: None, ..nhc }), ("GPS + NHC", nhc)] {
+        let aids = Aids {
+            blocks: &[Block::GnssLeverArm],
+            sigma_lever_arm: 1.0,
+            ..aids
+        };
+        let run = drive::<18>(&imu, &fixes, initial, spec, aids, &checkpoints);
+        let e = enav_errors(&run, &reference);
+        println!(
+            "  the state from zero (σ 1 m), {name}: {:.3?} ± {:.3?} m; RMS {:.2} m, heading RMS \
+             {:.1} deg",
+            run.sensors.gnss_lever_arm.as_slice(),
+            run.installation_sigma,
+            e.0,
+            e.1.to_degrees()
+        );
+        if name == "GPS + NHC" {
+            // The forward component: the mirror's +0.511 m lies beyond 3 σ of the estimate,
+            // NaveGo's mapped -0.511 m within it.
+            let (x, sigma) = (run.sensors.gnss_lever_arm.x, run.installation_sigma[0]);
+            assert!((x - mapped.x).abs() < 3.0 * sigma, "{x} ± {sigma}");
+            assert!((x + mapped.x).abs() > 3.0 * sigma, "{x} ± {sigma}");
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
