@@ -200,6 +200,8 @@ struct Run {
     heading: Vec<(f64, f64, f64)>,
     /// Positions at the checkpoints.
     checkpoints: Vec<Vector3<f64>>,
+    /// The filter's position one-sigmas NED at the checkpoints \[m\].
+    checkpoint_sigma: Vec<Vector3<f64>>,
     /// Zero-motion updates made.
     rest_updates: usize,
     /// The sensor and installation estimates at the end.
@@ -279,6 +281,7 @@ fn drive<const M: usize>(
         while next_check < checkpoints.len() && checkpoints[next_check] <= t_nav {
             let lag = t_nav - checkpoints[next_check];
             run.checkpoints.push(position_at(&integ, lag));
+            run.checkpoint_sigma.push(integ.nav_sigmas()[0]);
             let (psi, _, _) = integ.corrected().nav.heading_pitch_roll();
             run.heading
                 .push((checkpoints[next_check], psi, integ.nav_sigmas()[2].z));
@@ -476,10 +479,14 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
     let heading_rms = rms(heading_error.iter().copied());
     let sigma_psi = rms(all.heading.iter().map(|h| h.2));
     println!(
-        "heading against the RTK course ({} intervals): RMS {:.1} deg, filter sigma RMS {:.1} \
-         deg",
+        "heading against the RTK course ({} intervals): RMS {:.1} deg, max {:.1}, filter sigma \
+         RMS {:.1} deg",
         courses.len(),
         heading_rms.to_degrees(),
+        heading_error
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+            .to_degrees(),
         sigma_psi.to_degrees()
     );
     let moving: Vec<f64> = all.nis.iter().filter(|n| n.0 > 30.0).map(|n| n.1).collect();
@@ -503,24 +510,47 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
     let n = moving.len() as f64;
     let upper = chi_square_quantile(0.975, 3 * moving.len() as u32).unwrap() / n;
     assert!(mean_nis < upper, "mean NIS {mean_nis} >= {upper}");
-    let mut rms = Vec::new();
+    let mut drift_rms = Vec::new();
     for nhc in [None, Some(0.02)] {
         let aids = Aids {
             nhc,
             outages: Some(outages),
             ..base
         };
-        let run = drive::<N>(&imu, &fixes, initial, spec, aids, &[]);
+        let run = drive::<N>(&imu, &fixes, initial, spec, aids, &times);
         let filter = metric(&outages, &run, &run.error);
         let predicted = outage_drift_predicted(&outages, &run.t, &run.sigma).unwrap();
         let raw = metric(&outages, &run, &run.free_raw);
         let cal = metric(&outages, &run, &run.free_calibrated);
-        println!("outages {outages}, NHC {nhc:?}:");
+        let heading = heading_errors(&run, courses.iter().map(|c| c.1));
+        let horizontal: Vec<f64> = run.error.iter().map(|e| e.xy().norm()).collect();
+        let sigma_h: Vec<f64> = run.sigma.iter().map(|s| s.xy().norm()).collect();
+        println!(
+            "outages {outages}, NHC {nhc:?}: horizontal error at every fix RMS {:.2} m, max {:.2} \
+             (σ RMS {:.2}); heading against the course RMS {:.1} deg, max {:.1} (σ RMS {:.1})",
+            rms(horizontal.iter().copied()),
+            horizontal.iter().fold(0.0f64, |m, x| m.max(*x)),
+            rms(sigma_h.iter().copied()),
+            rms(heading.iter().copied()).to_degrees(),
+            heading
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs()))
+                .to_degrees(),
+            rms(run.heading.iter().map(|h| h.2)).to_degrees()
+        );
         print_metric("filter", &filter);
         print_metric("filter's predicted sigma", &predicted);
         print_metric("free navigator, raw", &raw);
         print_metric("free navigator, calibrated", &cal);
         assert!(run.rejected.is_empty(), "{:?}", run.rejected);
+        // The heading through the outages: within twice its sigma plus the 2.2 deg residual
+        // of the course itself (measured: 2.8 deg, σ 7.9; with the NHC 2.3 deg, σ 1.2: the
+        // constraint at 0.02 m/s makes the heading's sigma overconfident).
+        let sigma_psi = rms(run.heading.iter().map(|h| h.2));
+        assert!(
+            rms(heading.iter().copied()) < 2.0 * sigma_psi + 2.2f64.to_radians(),
+            "{sigma_psi}"
+        );
         // The filter's calibration must buy at least a factor 2 over the free MEMS navigator
         // (measured: 6 to 8), and its sigma must not claim less than a third of the drift.
         assert!(
@@ -532,11 +562,11 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
         for (d, s) in filter.outages.iter().zip(&predicted.outages) {
             assert!(s.horizontal >= d.horizontal / 3.0, "{d:?} {s:?}");
         }
-        rms.push(filter.rms_horizontal);
+        drift_rms.push(filter.rms_horizontal);
     }
     // A rover does not slip: the constraint must not make the outages worse (measured: 2.02
     // m without, 1.70 m with; the 10 % allow for the unknown mounting of the IMU).
-    assert!(rms[1] < 1.1 * rms[0], "{rms:?}");
+    assert!(drift_rms[1] < 1.1 * drift_rms[0], "{drift_rms:?}");
     println!("took {:.1} s", started.elapsed().as_secs_f64());
 }
 
@@ -1152,6 +1182,98 @@ fn enav_time_offset_and_lever_arm() {
             let (x, sigma) = (run.sensors.gnss_lever_arm.x, run.installation_sigma[0]);
             assert!((x - mapped.x).abs() < 3.0 * sigma, "{x} ± {sigma}");
             assert!((x + mapped.x).abs() > 3.0 * sigma, "{x} ± {sigma}");
+        }
+    }
+    println!("took {:.1} s", started.elapsed().as_secs_f64());
+}
+
+#[test]
+fn enav_outages_drift_and_heading() {
+    let Some(EnavStart {
+        imu,
+        fixes,
+        reference,
+        initial,
+        spec,
+        ..
+    }) = enav_start()
+    else {
+        return;
+    };
+    let checkpoints: Vec<f64> = reference.iter().map(|r| r.0).collect();
+    let times: Vec<f64> = checkpoints.clone();
+    let started = std::time::Instant::now();
+    let outages = Outages::new(60.0, 30.0, 120.0).unwrap();
+    let base = Aids {
+        rest_until: 0.0,
+        nhc: None,
+        outages: None,
+        clock_sigma: 0.0,
+        detector: None,
+        lever_arm: Vector3::zeros(),
+        blocks: &[],
+        sigma_time_offset: 0.0,
+        sigma_lever_arm: 0.0,
+    };
+    println!("eNAV against the reference, outages {outages}:");
+    for nhc in [None, Some(0.2)] {
+        for cut in [None, Some(outages)] {
+            let aids = Aids {
+                nhc,
+                outages: cut,
+                ..base
+            };
+            let run = drive::<N>(&imu, &fixes, initial, spec, aids, &checkpoints);
+            let error: Vec<Vector3<f64>> = run
+                .checkpoints
+                .iter()
+                .zip(&reference)
+                .map(|(p, r)| ned_offset(p, &r.1))
+                .collect();
+            let horizontal: Vec<f64> = error.iter().map(|e| e.xy().norm()).collect();
+            let sigma_h: Vec<f64> = run.checkpoint_sigma.iter().map(|s| s.xy().norm()).collect();
+            let e = enav_errors(&run, &reference);
+            println!(
+                " NHC {nhc:?}, outages {}: horizontal RMS {:.2} m, max {:.2} (σ RMS {:.2}); heading \
+                 RMS {:.1} deg, max {:.1} (σ RMS {:.1}); rejected {}",
+                cut.is_some(),
+                e.0,
+                horizontal.iter().fold(0.0f64, |m, x| m.max(*x)),
+                rms(sigma_h.iter().copied()),
+                e.1.to_degrees(),
+                e.2.to_degrees(),
+                e.3.to_degrees(),
+                run.rejected.len()
+            );
+            let filter = outage_drift(&outages, &times, &error).unwrap();
+            let predicted =
+                outage_drift_predicted(&outages, &times, &run.checkpoint_sigma).unwrap();
+            print_metric("vs reference", &filter);
+            print_metric("predicted sigma", &predicted);
+            if cut.is_some() {
+                let raw = metric(&outages, &run, &run.free_raw);
+                let vs_fixes = metric(&outages, &run, &run.error);
+                print_metric("vs the GPS fixes", &vs_fixes);
+                print_metric("free navigator vs the fixes", &raw);
+                // Each outage's drift within 3 predicted sigmas (the σ before the outage is
+                // the GPS's 1.7 m; measured: 0.2 to 0.7 of one sigma).
+                for (d, s) in filter.outages.iter().zip(&predicted.outages) {
+                    assert!(d.horizontal < 3.0 * s.horizontal, "{d:?} {s:?}");
+                }
+                if nhc.is_some() {
+                    // The constraint keeps aiding in the outage: a tenth of the drift of the
+                    // free navigator (measured 2.7 against 26.2 m; the margin 2.5 times).
+                    assert!(
+                        vs_fixes.rms_horizontal < 0.25 * raw.rms_horizontal,
+                        "{vs_fixes:?} {raw:?}"
+                    );
+                    // And the heading stays within twice its sigma plus the reference's
+                    // degree (4.5 against σ 2.9 deg).
+                    assert!(e.1 < 2.0 * e.3 + 1f64.to_radians(), "{e:?}");
+                } else {
+                    assert!(e.1 < 2.0 * e.3, "{e:?}");
+                }
+            }
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
