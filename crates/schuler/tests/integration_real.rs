@@ -511,7 +511,9 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
     let upper = chi_square_quantile(0.975, 3 * moving.len() as u32).unwrap() / n;
     assert!(mean_nis < upper, "mean NIS {mean_nis} >= {upper}");
     let mut drift_rms = Vec::new();
-    for nhc in [None, Some(0.02)] {
+    // The constraint at 0.1 m/s, half the rover's speed (`katwijk_nhc_per_outage`: at 0.02
+    // m/s its heading is overconfident and it costs in the first outage).
+    for nhc in [None, Some(0.1)] {
         let aids = Aids {
             nhc,
             outages: Some(outages),
@@ -544,8 +546,7 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
         print_metric("free navigator, calibrated", &cal);
         assert!(run.rejected.is_empty(), "{:?}", run.rejected);
         // The heading through the outages: within twice its sigma plus the 2.2 deg residual
-        // of the course itself (measured: 2.8 deg, σ 7.9; with the NHC 2.3 deg, σ 1.2: the
-        // constraint at 0.02 m/s makes the heading's sigma overconfident).
+        // of the course itself (measured: 2.8 deg, σ 7.9; with the NHC 2.3 deg, σ 1.9).
         let sigma_psi = rms(run.heading.iter().map(|h| h.2));
         assert!(
             rms(heading.iter().copied()) < 2.0 * sigma_psi + 2.2f64.to_radians(),
@@ -564,9 +565,9 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
         }
         drift_rms.push(filter.rms_horizontal);
     }
-    // A rover does not slip: the constraint must not make the outages worse (measured: 2.02
-    // m without, 1.70 m with; the 10 % allow for the unknown mounting of the IMU).
-    assert!(drift_rms[1] < 1.1 * drift_rms[0], "{drift_rms:?}");
+    // The constraint bounds the lateral and vertical velocity in the outages: a third of the
+    // drift (measured: 0.59 m with it, 2.02 m without; the margin a factor 1.7).
+    assert!(drift_rms[1] < 0.5 * drift_rms[0], "{drift_rms:?}");
     println!("took {:.1} s", started.elapsed().as_secs_f64());
 }
 
@@ -1277,4 +1278,217 @@ fn enav_outages_drift_and_heading() {
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// The scale-factor layouts tried: none (15 states), the gyro's (18), both (21).
+const SCALE_LAYOUTS: [&[Block]; 3] = [
+    &[],
+    &[Block::GyroScale],
+    &[Block::GyroScale, Block::AccelScale],
+];
+
+/// [`drive`] with one of [`SCALE_LAYOUTS`].
+fn drive_scaled(
+    imu: &Imu,
+    fixes: &[Fix],
+    initial: NavState,
+    spec: ErrorSpec,
+    aids: Aids,
+    checkpoints: &[f64],
+) -> Run {
+    match aids.blocks.len() {
+        0 => drive::<N>(imu, fixes, initial, spec, aids, checkpoints),
+        1 => drive::<18>(imu, fixes, initial, spec, aids, checkpoints),
+        _ => drive::<21>(imu, fixes, initial, spec, aids, checkpoints),
+    }
+}
+
+#[test]
+fn scale_factors_on_the_turning_rover() {
+    let Some(EnavStart {
+        imu,
+        fixes,
+        reference,
+        initial,
+        spec,
+        ..
+    }) = enav_start()
+    else {
+        return;
+    };
+    let checkpoints: Vec<f64> = reference.iter().map(|r| r.0).collect();
+    let outages = Outages::new(60.0, 30.0, 120.0).unwrap();
+    let started = std::time::Instant::now();
+    let base = Aids {
+        rest_until: 0.0,
+        nhc: None,
+        outages: None,
+        clock_sigma: 0.0,
+        detector: None,
+        lever_arm: Vector3::zeros(),
+        blocks: &[],
+        sigma_time_offset: 0.0,
+        sigma_lever_arm: 0.0,
+    };
+    println!("eNAV with the scale factors (consumer: 3 % one-sigma):");
+    let mut results = Vec::new();
+    for nhc in [None, Some(0.2)] {
+        for blocks in SCALE_LAYOUTS {
+            for cut in [None, Some(outages)] {
+                let aids = Aids {
+                    nhc,
+                    outages: cut,
+                    blocks,
+                    ..base
+                };
+                let run = drive_scaled(&imu, &fixes, initial, spec, aids, &checkpoints);
+                let e = enav_errors(&run, &reference);
+                let error: Vec<Vector3<f64>> = run
+                    .checkpoints
+                    .iter()
+                    .zip(&reference)
+                    .map(|(p, r)| ned_offset(p, &r.1))
+                    .collect();
+                let drift = outage_drift(&outages, &checkpoints, &error).unwrap();
+                let scale = if blocks.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; gyro scale {:.4?} ± {:.4?}",
+                        run.sensors.gyro_scale.as_slice(),
+                        &run.installation_sigma[..3]
+                    )
+                };
+                println!(
+                    "  NHC {nhc:?}, {} states, outages {}: RMS {:.2} m, outage drift RMS {:.2} m; \
+                     heading RMS {:.1} deg (σ {:.1}){scale}",
+                    N + 3 * blocks.len(),
+                    cut.is_some(),
+                    e.0,
+                    drift.rms_horizontal,
+                    e.1.to_degrees(),
+                    e.3.to_degrees()
+                );
+                let sigma_k = run.installation_sigma.get(2).copied();
+                results.push((nhc, blocks.len(), cut, drift.rms_horizontal, e.1, sigma_k));
+            }
+        }
+    }
+    let find = |nhc: Option<f64>, layout: usize| {
+        results
+            .iter()
+            .find(|r| r.0 == nhc && r.1 == layout && r.2.is_some())
+            .unwrap()
+    };
+    // With the constraint, the turns (several full circles) make the yaw gyro's scale factor
+    // observable: its σ falls from the grade's 3 % below 1 % (measured 0.75 %, the estimate
+    // -0.8 %), and the outages drift less (1.84 against 2.18 m) with a heading no worse
+    // (4.1 against 4.5 deg). Without the constraint the heading is not observed, nor is the
+    // scale factor (σ 1.7 %).
+    let (with, without) = (find(Some(0.2), 1), find(Some(0.2), 0));
+    assert!(with.5.unwrap() < 0.01, "{with:?}");
+    assert!(with.3 < without.3, "{with:?} vs {without:?}");
+    assert!(
+        with.4 < without.4 + 0.5f64.to_radians(),
+        "{with:?} vs {without:?}"
+    );
+    assert!(find(None, 1).5.unwrap() > 0.01, "{:?}", find(None, 1));
+    println!("took {:.1} s", started.elapsed().as_secs_f64());
+}
+
+#[test]
+fn katwijk_nhc_per_outage() {
+    let Some((imu, fixes, initial, spec)) = katwijk_start(KATWIJK_CLOCK_OFFSET) else {
+        return;
+    };
+    let outages = Outages::new(60.0, 30.0, 90.0).unwrap();
+    let courses: Vec<(f64, f64)> = fixes
+        .windows(2)
+        .filter_map(|w| {
+            let d = ned_offset(&w[1].position, &w[0].position);
+            (d.xy().norm() > 0.3).then(|| (0.5 * (w[0].t + w[1].t), d.y.atan2(d.x)))
+        })
+        .collect();
+    let times: Vec<f64> = courses.iter().map(|c| c.0).collect();
+    let base = Aids {
+        rest_until: 19.0,
+        nhc: None,
+        outages: Some(outages),
+        clock_sigma: 0.3,
+        detector: None,
+        lever_arm: Vector3::zeros(),
+        blocks: &[],
+        sigma_time_offset: 0.0,
+        sigma_lever_arm: 0.0,
+    };
+    let mut results = Vec::new();
+    for blocks in SCALE_LAYOUTS {
+        // The 21 states with the constraint below 0.1 m/s stop at 220 s: the accelerometer's
+        // y scale factor runs to 0.5 (σ 0.02), which the compensation refuses.
+        for nhc in [None, Some(0.02), Some(0.05), Some(0.1), Some(0.2)] {
+            if blocks.len() == 2 && nhc.is_some_and(|s| s < 0.1) {
+                continue;
+            }
+            let aids = Aids {
+                nhc,
+                blocks,
+                ..base
+            };
+            let run = drive_scaled(&imu, &fixes, initial, spec, aids, &times);
+            let heading = heading_errors(&run, courses.iter().map(|c| c.1));
+            let inside: Vec<f64> = heading
+                .iter()
+                .zip(&times)
+                .filter(|(_, t)| outages.contains(**t))
+                .map(|(h, _)| *h)
+                .collect();
+            let mean = |xs: &[f64]| xs.iter().sum::<f64>() / xs.len() as f64;
+            let filter = metric(&outages, &run, &run.error);
+            let sigma = rms(run.heading.iter().map(|h| h.2));
+            println!(
+                "{} states, NHC {nhc:?}: heading mean {:+.2} deg RMS {:.2} (σ {:.2}), in the outages \
+                 mean {:+.2}",
+                N + 3 * blocks.len(),
+                mean(&heading).to_degrees(),
+                rms(heading.iter().copied()).to_degrees(),
+                rms(run.heading.iter().map(|h| h.2)).to_degrees(),
+                mean(&inside).to_degrees()
+            );
+            print_metric("filter", &filter);
+            results.push((
+                blocks.len(),
+                nhc,
+                filter,
+                rms(heading.iter().copied()),
+                sigma,
+            ));
+        }
+    }
+    let find = |layout: usize, nhc: Option<f64>| {
+        results
+            .iter()
+            .find(|r| r.0 == layout && r.1 == nhc)
+            .unwrap()
+    };
+    let (none, tight, loose) = (find(0, None), find(0, Some(0.02)), find(0, Some(0.1)));
+    // At 0.02 m/s the constraint is overconfident: the heading's σ (1.2 deg) is half its
+    // error against the course (2.3 deg). At 0.1 m/s (half the rover's speed) it is not
+    // (1.9 deg against 2.3, the course's own residual being 2.2), and it shortens every
+    // outage's drift (measured: 0.77, 0.26, 0.62 m against 1.39, 2.64, 1.83 without).
+    assert!(tight.3 > 1.5 * tight.4, "{} {}", tight.3, tight.4);
+    assert!(
+        loose.3 < loose.4 + 1f64.to_radians(),
+        "{} {}",
+        loose.3,
+        loose.4
+    );
+    for (a, b) in loose.2.outages.iter().zip(&none.2.outages) {
+        assert!(a.horizontal < 0.75 * b.horizontal, "{a:?} vs {b:?}");
+    }
+    // The gyro scale factors (18 states) change little on a rover that barely turns
+    // (measured: 2.15 against 2.02 m without the NHC, 0.57 against 0.59 with it).
+    for nhc in [None, Some(0.1)] {
+        let (a, b) = (find(1, nhc).2.rms_horizontal, find(0, nhc).2.rms_horizontal);
+        assert!(a < 1.15 * b, "NHC {nhc:?}: {a} vs {b}");
+    }
 }
