@@ -284,7 +284,7 @@ fn enav_outages_drift_and_heading() {
     let started = std::time::Instant::now();
     let outages = Outages::new(60.0, 30.0, 120.0).unwrap();
     let base = fixes_only();
-    println!("eNAV against the start.reference, outages {outages}:");
+    println!("eNAV against the reference, outages {outages}:");
     for nhc in [None, Some(0.2)] {
         for cut in [None, Some(outages)] {
             let aids = Aids {
@@ -312,13 +312,13 @@ fn enav_outages_drift_and_heading() {
             let filter = outage_drift(&outages, &times, &error).unwrap();
             let predicted =
                 outage_drift_predicted(&outages, &times, &run.checkpoint_sigma).unwrap();
-            print_metric("vs start.reference", &filter);
+            print_metric("vs reference", &filter);
             print_metric("predicted sigma", &predicted);
             if cut.is_some() {
                 let raw = metric(&outages, &run, &run.free_raw);
                 let vs_fixes = metric(&outages, &run, &run.error);
-                print_metric("vs the GPS start.fixes", &vs_fixes);
-                print_metric("free navigator vs the start.fixes", &raw);
+                print_metric("vs the GPS fixes", &vs_fixes);
+                print_metric("free navigator vs the fixes", &raw);
                 // Each outage's drift within 3 predicted sigmas (the σ before the outage is
                 // the GPS's 1.7 m; measured: 0.2 to 0.7 of one sigma).
                 for (d, s) in filter.outages.iter().zip(&predicted.outages) {
