@@ -14,6 +14,34 @@ use schuler::integration::states::Block;
 
 use real::*;
 
+/// The offset \[s\] by which the gyro's heading best follows the RTK track's course, over
+/// `0..=5 s` in steps of 0.05 s, with the RMS residual \[rad\] there and at offset 0: each
+/// course of `rtk_courses` (fixes on their own clock) against the yaw the gyro (minus
+/// `gyro_bias_z`) has turned from the start to the course's time moved by the offset, less
+/// their circular mean. Independent of the filter: `SOURCE.md`'s own alignment.
+fn heading_lag(imu: &Imu, fixes: &[Fix], gyro_bias_z: f64) -> (f64, f64, f64) {
+    let courses = rtk_courses(fixes);
+    let residual = |lag: f64| {
+        let d: Vec<f64> = courses
+            .iter()
+            .map(|c| {
+                let turned = -carried_back(imu, 0.0, c.0 - lag, imu.t[0], gyro_bias_z);
+                common::angle_diff(c.1, turned)
+            })
+            .collect();
+        let (sin, cos) = d
+            .iter()
+            .fold((0.0, 0.0), |(s, c), x| (s + x.sin(), c + x.cos()));
+        let mean = sin.atan2(cos);
+        rms(d.iter().map(|x| common::angle_diff(*x, mean)))
+    };
+    let (best, at_best) = (0..=100)
+        .map(|k| 0.05 * k as f64)
+        .map(|lag| (lag, residual(lag)))
+        .fold((0.0, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+    (best, at_best, residual(0.0))
+}
+
 #[test]
 fn katwijk_time_offset_estimated_by_the_filter() {
     if katwijk_start(0.0).is_none() {
@@ -47,6 +75,18 @@ fn katwijk_time_offset_estimated_by_the_filter() {
     };
     println!("Katwijk GNSS-to-IMU time offset (SOURCE.md: 2.7 ± 0.3 s):");
     let (source, source_sigma) = (KATWIJK_CLOCK_OFFSET, 0.3);
+    // The filter-independent pre-estimate: the gyro's heading against the track's course.
+    let (imu, fixes) = katwijk(0.0).unwrap();
+    let (w_rest, _, _) = imu.means(0.0, 19.0);
+    let (aligned, aligned_rms, at_zero) = heading_lag(&imu, &fixes, w_rest.z);
+    println!(
+        "  the gyro's heading against the course: best at {aligned:.2} s (residual {:.2} deg; \
+         {:.2} deg unshifted)",
+        aligned_rms.to_degrees(),
+        at_zero.to_degrees()
+    );
+    // Our code reproduces SOURCE.md's alignment within a grid step (its thirds: 2.4-3.05 s).
+    assert!((aligned - source).abs() <= 0.05 + 1e-9, "{aligned}");
     let mut spread = Vec::new();
     for nhc in [None, Some(0.1), Some(0.02)] {
         println!(" NHC {nhc:?}");
@@ -104,18 +144,25 @@ fn katwijk_time_offset_estimated_by_the_filter() {
             (refined - source).abs() < 3.0 * sigma + source_sigma,
             "{refined} ± {sigma}"
         );
-        // The spread of the state's result over starts around it: the uncertainty that
-        // its own σ leaves out.
-        let others: Vec<f64> = [2.7, 4.0].map(|p| estimate(p, 1.0).0).to_vec();
+        // Refined by the state from the heading alignment (σ 0.3 s, SOURCE.md's).
+        let (from_aligned, aligned_sigma) = estimate(aligned, source_sigma);
+        assert!(
+            (from_aligned - source).abs() < 3.0 * aligned_sigma + source_sigma,
+            "{from_aligned} ± {aligned_sigma}"
+        );
+        // The spread of the state's result over its starts: the uncertainty that its own σ
+        // leaves out.
+        let others = [from_aligned, estimate(4.0, 1.0).0];
         println!(
-            "  refined {refined:.2} ± {sigma:.2} s; from 2.7 and 4.0: {:.2?}",
-            others
+            "  refined {refined:.2} ± {sigma:.2} s from the grid, {from_aligned:.2} ± \
+             {aligned_sigma:.2} s from the alignment, {:.2} s from 4.0",
+            others[1]
         );
         // The grid's minimum is broad (the mean NIS within 5 % of it from 1.8 to 2.4 s without
         // the constraint or at 0.1 m/s; at 0.02 m/s, whose heading is overconfident, sharp at
         // 2.8 s): it lies within 0.8 s of SOURCE.md's value (measured 2.0, 2.0 and 2.8 s).
         assert!((best.0 - source).abs() <= 0.8, "{best:?}");
-        // The end values from the three starts differ by up to 0.34 to 0.52 s, five to ten
+        // The end values from the three starts differ by up to 0.34 to 0.53 s, five to ten
         // times the state's σ: the state is still moving at 300 s, its σ is overconfident.
         spread.push(
             others
