@@ -68,7 +68,7 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
     // does not slip) at their mid-time, for the heading.
     let courses: Vec<(f64, f64)> = rtk_courses(&fixes);
     let times: Vec<f64> = courses.iter().map(|c| c.0).collect();
-    let all = drive::<N>(&imu, &fixes, initial, spec, base, &times);
+    let all = drive(&imu, &fixes, initial, spec, base, &times);
     let heading_error = heading_errors(&all, courses.iter().map(|c| c.1));
     let heading_rms = rms(heading_error.iter().copied());
     let sigma_psi = rms(all.heading.iter().map(|h| h.2));
@@ -113,7 +113,7 @@ fn katwijk_rtk_outages_drift_less_than_a_free_mems_navigator() {
             outages: Some(outages),
             ..base
         };
-        let run = drive::<N>(&imu, &fixes, initial, spec, aids, &times);
+        let run = drive(&imu, &fixes, initial, spec, aids, &times);
         let filter = metric(&outages, &run, &run.error);
         let predicted = outage_drift_predicted(&outages, &run.t, &run.sigma).unwrap();
         let raw = metric(&outages, &run, &run.free_raw);
@@ -227,7 +227,7 @@ fn enav_gps_aided_track_is_no_worse_than_the_gps() {
         } else {
             &start.fixes[..]
         };
-        let run = start.run::<N>(used, aids);
+        let run = start.run(used, aids);
         let error: Vec<Vector3<f64>> = reference_errors(&run, &start.reference);
         let heading_error = heading_errors(&run, start.reference.iter().map(|r| r.2));
         println!(
@@ -292,7 +292,7 @@ fn enav_outages_drift_and_heading() {
                 outages: cut,
                 ..base
             };
-            let run = start.run::<N>(&start.fixes, aids);
+            let run = start.run(&start.fixes, aids);
             let error: Vec<Vector3<f64>> = reference_errors(&run, &start.reference);
             let horizontal: Vec<f64> = error.iter().map(|e| e.xy().norm()).collect();
             let sigma_h: Vec<f64> = run.checkpoint_sigma.iter().map(|s| s.xy().norm()).collect();
@@ -362,7 +362,7 @@ fn scale_factors_on_the_turning_rover() {
                     blocks,
                     ..base
                 };
-                let run = start.run_scaled(&start.fixes, aids);
+                let run = start.run(&start.fixes, aids);
                 let e = enav_errors(&run, &start.reference);
                 let error: Vec<Vector3<f64>> = reference_errors(&run, &start.reference);
                 let drift = outage_drift(&outages, &start.checkpoints, &error).unwrap();
@@ -439,7 +439,7 @@ fn katwijk_nhc_per_outage() {
                 blocks,
                 ..base
             };
-            let run = drive_scaled(&imu, &fixes, initial, spec, aids, &times);
+            let run = drive(&imu, &fixes, initial, spec, aids, &times);
             let heading = heading_errors(&run, courses.iter().map(|c| c.1));
             let inside: Vec<f64> = heading
                 .iter()

@@ -97,7 +97,7 @@ fn katwijk_time_offset_estimated_by_the_filter() {
                 sigma_time_offset: sigma,
                 ..base
             };
-            let run = drive::<16>(&imu, &fixes, initial, spec, aids, &[]);
+            let run = drive(&imu, &fixes, initial, spec, aids, &[]);
             report(
                 &format!("the state from {prior:.1} (σ {sigma:.1} s)"),
                 prior,
@@ -125,7 +125,7 @@ fn katwijk_time_offset_estimated_by_the_filter() {
                     blocks: &[],
                     ..base
                 };
-                let run = drive::<N>(&imu, &fixes, initial, spec, aids, &[]);
+                let run = drive(&imu, &fixes, initial, spec, aids, &[]);
                 (prior, mean_nis(&run, 30.0))
             })
             .collect();
@@ -208,7 +208,7 @@ fn enav_time_offset_and_lever_arm() {
                     blocks: &[],
                     ..base
                 };
-                let run = start.run::<N>(&shifted(prior), aids);
+                let run = start.run(&shifted(prior), aids);
                 (
                     prior,
                     mean_nis(&run, 10.0),
@@ -221,7 +221,7 @@ fn enav_time_offset_and_lever_arm() {
             .map(|g| format!("{:.1}:{:.3}/{:.2}", g.0, g.1, g.2))
             .collect();
         println!("  NHC {nhc:?}, grid: mean NIS/RMS m {}", line.join(" "));
-        let run = start.run::<16>(&start.fixes, base);
+        let run = start.run(&start.fixes, base);
         let (_, tau, sigma) = *run.time_offset.last().unwrap();
         let e = enav_errors(&run, &start.reference);
         println!(
@@ -258,7 +258,7 @@ fn enav_time_offset_and_lever_arm() {
             lever_arm: arm,
             ..nhc
         };
-        let run = start.run::<N>(&start.fixes, aids);
+        let run = start.run(&start.fixes, aids);
         let e = enav_errors(&run, &start.reference);
         println!(
             "  {name:<24} {:.3?}: mean NIS {:.4}, RMS {:.3} m, heading RMS {:.2} deg",
@@ -278,7 +278,7 @@ fn enav_time_offset_and_lever_arm() {
             sigma_lever_arm: 1.0,
             ..aids
         };
-        let run = start.run::<18>(&start.fixes, aids);
+        let run = start.run(&start.fixes, aids);
         let e = enav_errors(&run, &start.reference);
         println!(
             "  the state from zero (σ 1 m), {name}: {:.3?} ± {:.3?} m; RMS {:.2} m, heading RMS \

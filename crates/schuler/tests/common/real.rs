@@ -202,7 +202,8 @@ pub fn position_at<const M: usize>(integ: &Integrator<M>, lag: f64) -> Vector3<f
 
 /// Drive the filter through the recording: every fix outside an outage is an update, every
 /// fix inside is a reference; `checkpoints` (sorted IMU times) record position and heading.
-pub fn drive<const M: usize>(
+/// The filter has the 15 core states and `aids.blocks`: 15, 16, 18 or 21 states.
+pub fn drive(
     imu: &Imu,
     fixes: &[Fix],
     initial: NavState,
@@ -210,6 +211,40 @@ pub fn drive<const M: usize>(
     aids: Aids,
     checkpoints: &[f64],
 ) -> Run {
+    let recording = Recording {
+        imu,
+        fixes,
+        initial,
+        spec,
+        checkpoints,
+    };
+    match StateLayout::new(aids.blocks).unwrap().dim() {
+        15 => drive_states::<15>(&recording, aids),
+        16 => drive_states::<16>(&recording, aids),
+        18 => drive_states::<18>(&recording, aids),
+        21 => drive_states::<21>(&recording, aids),
+        n => panic!("no filter of {n} states in these tests"),
+    }
+}
+
+/// What [`drive`] runs through.
+struct Recording<'a> {
+    imu: &'a Imu,
+    fixes: &'a [Fix],
+    initial: NavState,
+    spec: ErrorSpec,
+    checkpoints: &'a [f64],
+}
+
+/// [`drive`] with `M` states.
+fn drive_states<const M: usize>(recording: &Recording, aids: Aids) -> Run {
+    let Recording {
+        imu,
+        fixes,
+        initial,
+        spec,
+        checkpoints,
+    } = *recording;
     let nav_config = NavConfig::default();
     let mut config = IntegratorConfig::new(spec);
     config.propagation_interval = 0.1;
@@ -574,20 +609,8 @@ pub struct EnavStart {
 
 impl EnavStart {
     /// [`drive`] from the start with `fixes`, the checkpoints at the reference's epochs.
-    pub fn run<const M: usize>(&self, fixes: &[Fix], aids: Aids) -> Run {
-        drive::<M>(
-            &self.imu,
-            fixes,
-            self.initial,
-            self.spec,
-            aids,
-            &self.checkpoints,
-        )
-    }
-
-    /// [`drive_scaled`] likewise.
-    pub fn run_scaled(&self, fixes: &[Fix], aids: Aids) -> Run {
-        drive_scaled(
+    pub fn run(&self, fixes: &[Fix], aids: Aids) -> Run {
+        drive(
             &self.imu,
             fixes,
             self.initial,
@@ -682,22 +705,6 @@ pub const SCALE_LAYOUTS: [&[Block]; 3] = [
     &[Block::GyroScale],
     &[Block::GyroScale, Block::AccelScale],
 ];
-
-/// [`drive`] with one of [`SCALE_LAYOUTS`].
-pub fn drive_scaled(
-    imu: &Imu,
-    fixes: &[Fix],
-    initial: NavState,
-    spec: ErrorSpec,
-    aids: Aids,
-    checkpoints: &[f64],
-) -> Run {
-    match aids.blocks.len() {
-        0 => drive::<N>(imu, fixes, initial, spec, aids, checkpoints),
-        1 => drive::<18>(imu, fixes, initial, spec, aids, checkpoints),
-        _ => drive::<21>(imu, fixes, initial, spec, aids, checkpoints),
-    }
-}
 
 /// Fixes only: no rest, no constraint, no outage, no installation state.
 pub fn fixes_only() -> Aids {
