@@ -85,8 +85,10 @@ fn katwijk_time_offset_estimated_by_the_filter() {
         aligned_rms.to_degrees(),
         at_zero.to_degrees()
     );
-    // Our code reproduces SOURCE.md's alignment within a grid step (its thirds: 2.4-3.05 s).
+    // Our code reproduces SOURCE.md's alignment within a grid step (its thirds: 2.4-3.05 s),
+    // and its residual: 2.2 deg against 5.0 unshifted.
     assert!((aligned - source).abs() <= 0.05 + 1e-9, "{aligned}");
+    assert!(aligned_rms < 0.6 * at_zero, "{aligned_rms} vs {at_zero}");
     let mut spread = Vec::new();
     for nhc in [None, Some(0.1), Some(0.02)] {
         println!(" NHC {nhc:?}");

@@ -150,7 +150,7 @@ pub struct Aids {
     /// The GNSS antenna's lever arm, body FRD \[m\] (the initial estimate when the layout
     /// has [`Block::GnssLeverArm`]).
     pub lever_arm: Vector3<f64>,
-    /// The optional state blocks after the 15 core states (the filter's `M` must match).
+    /// The optional state blocks after the 15 core states ([`drive`] runs 15, 16, 18 or 21).
     pub blocks: &'static [Block],
     /// The initial one-sigma of the time-offset state \[s\] (with [`Block::TimeOffset`]).
     pub sigma_time_offset: f64,
