@@ -237,6 +237,17 @@ fn enav_time_offset_and_lever_arm() {
         // with it, the heading ties the gyro's turns to the course of the fixes (σ 0.32 s).
         assert!((tau - 0.45).abs() < 3.0 * sigma + 0.15, "{tau} ± {sigma}");
         taus.push(sigma);
+        // From other priors (the fixes moved by them): how far the end value depends on the
+        // start, against the state's σ.
+        let ends: Vec<String> = [0.45, 1.0]
+            .iter()
+            .map(|&prior| {
+                let run = start.run(&shifted(prior), base);
+                let (_, tau, sigma) = *run.time_offset.last().unwrap();
+                format!("from {prior}: {:.3} ± {sigma:.3} s", prior + tau)
+            })
+            .collect();
+        println!("  NHC {nhc:?}, the state {}", ends.join(", "));
     }
     assert!(taus[1] < 0.7 * taus[0], "{taus:?}");
     // NaveGo's lever arm (-0.156, 0.511, 0.004) m is given on the stored axes (which it takes
