@@ -59,6 +59,7 @@ __all__ = [
     "wgs84_constants",
     "covariance_run",
     "montecarlo_run",
+    "outage_drift",
     "integrate_increments",
     "double_vector_attitude",
     "coarse_alignment",
@@ -401,6 +402,23 @@ def montecarlo_run(
     height_held: bool = True,
     progress: Callable[[int, int], None] | None = None,
 ) -> _MonteCarloRun: ...
+
+class _OutageDrift(TypedDict, total=False):
+    start: _A  # (k,) [s]
+    end: _A  # (k,) [s]
+    samples: _A  # (k,)
+    horizontal: _A  # (k,) [m]
+    vertical: _A  # (k,) [m]
+    rms_horizontal: float
+    rms_vertical: float
+    predicted_horizontal: _A  # with sigma_ned
+    predicted_vertical: _A
+    predicted_rms_horizontal: float
+    predicted_rms_vertical: float
+
+def outage_drift(
+    outages: str, t: _A, error_ned: _A, sigma_ned: _A | None = None
+) -> _OutageDrift: ...
 
 # integration (crates/schuler-py/src/integration/)
 def integrate(

@@ -4,20 +4,23 @@
 //!
 //! Both return the nine errors `[north, east, down (m), v_N, v_E, v_D (m/s), roll, pitch,
 //! heading (rad)]`: the covariance as variances per source, the Monte Carlo as every run's
-//! errors.
+//! errors. And the outage metric of an integrated run (`schuler::analysis::outages`): the
+//! largest drift per GNSS outage against a truth, and the filter's prediction of it.
 
 use nalgebra::Vector3;
 use numpy::ndarray::Array3;
-use numpy::{PyArray1, PyArray3, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use schuler::analysis::covariance::{euler_map, propagate, ErrorSpec, SOURCES};
 use schuler::analysis::error_model::ErrorModel;
 use schuler::analysis::montecarlo::{monte_carlo, MonteCarlo};
+use schuler::analysis::outages::{outage_drift, outage_drift_predicted, OutageMetric, Outages};
 use schuler::navigation::{NavConfig, Vertical};
 use schuler::rotation::dcm_from_quat;
 use schuler::sim::{ExactSample, TruthState};
 
+use crate::convert::{rows, vector};
 use crate::errors::to_py;
 use crate::sim::{model_from_dict, trajectory_from_records, truth_fit, Record};
 
@@ -209,8 +212,55 @@ pub fn montecarlo_run<'py>(
     Ok(d)
 }
 
+/// The KF-GINS outage metric (`schuler::analysis::outages::outage_drift`) of the errors
+/// `error_ned` (solution minus truth, NED [m], `(n, 3)`) at the times `t` `(n,)` [s] in the
+/// windows `outages` (`START:LENGTH:EVERY`, seconds); with `sigma_ned` (the filter's NED
+/// one-sigmas [m], `(n, 3)`) also its prediction (`outage_drift_predicted`). Returns `start`,
+/// `end`, `samples`, `horizontal`, `vertical` (one per outage with a sample in it),
+/// `rms_horizontal`, `rms_vertical`, and with `sigma_ned` `predicted_horizontal`,
+/// `predicted_vertical`, `predicted_rms_horizontal`, `predicted_rms_vertical`.
+#[pyfunction(name = "outage_drift")]
+#[pyo3(signature = (outages, t, error_ned, sigma_ned=None))]
+pub fn outage_drift_py<'py>(
+    py: Python<'py>,
+    outages: &str,
+    t: PyReadonlyArray1<'py, f64>,
+    error_ned: PyReadonlyArray2<'py, f64>,
+    sigma_ned: Option<PyReadonlyArray2<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let windows: Outages = outages.parse().map_err(|e| to_py(py, &e))?;
+    let t = t.as_slice()?;
+    let vectors = |arg: &'static str, a: &PyReadonlyArray2<'py, f64>| -> PyResult<Vec<_>> {
+        Ok(rows::<3>(py, arg, a)?.iter().map(vector).collect())
+    };
+    let errors = vectors("error_ned", &error_ned)?;
+    let measured = outage_drift(&windows, t, &errors).map_err(|e| to_py(py, &e))?;
+    let d = PyDict::new(py);
+    let column = |f: fn(&schuler::analysis::outages::OutageDrift) -> f64, m: &OutageMetric| {
+        PyArray1::from_vec(py, m.outages.iter().map(f).collect())
+    };
+    d.set_item("start", column(|o| o.start, &measured))?;
+    d.set_item("end", column(|o| o.end, &measured))?;
+    d.set_item("samples", column(|o| o.samples as f64, &measured))?;
+    d.set_item("horizontal", column(|o| o.horizontal, &measured))?;
+    d.set_item("vertical", column(|o| o.vertical, &measured))?;
+    d.set_item("rms_horizontal", measured.rms_horizontal)?;
+    d.set_item("rms_vertical", measured.rms_vertical)?;
+    if let Some(sigma) = sigma_ned {
+        let sigmas = vectors("sigma_ned", &sigma)?;
+        let predicted =
+            outage_drift_predicted(&windows, t, &sigmas).map_err(|e| to_py(py, &e))?;
+        d.set_item("predicted_horizontal", column(|o| o.horizontal, &predicted))?;
+        d.set_item("predicted_vertical", column(|o| o.vertical, &predicted))?;
+        d.set_item("predicted_rms_horizontal", predicted.rms_horizontal)?;
+        d.set_item("predicted_rms_vertical", predicted.rms_vertical)?;
+    }
+    Ok(d)
+}
+
 /// Register the functions of this module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(outage_drift_py, m)?)?;
     m.add_function(wrap_pyfunction!(covariance_run, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo_run, m)?)?;
     Ok(())
