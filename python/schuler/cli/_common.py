@@ -74,6 +74,22 @@ def command(
     return parser
 
 
+def floats(count: str) -> Callable[[str], tuple[float, ...]]:
+    """An argparse type: comma-separated floats, as many as ``count`` says ("3", "2,3")."""
+    allowed = [int(n) for n in count.split(",")]
+
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(x) for x in text.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not numbers: {text!r}") from None
+        if len(values) not in allowed:
+            raise argparse.ArgumentTypeError(f"give {' or '.join(map(str, allowed))} numbers")
+        return values
+
+    return parse
+
+
 def add_input_options(parser: argparse.ArgumentParser, default_format: str | None) -> None:
     """``--format`` and ``--axes`` of an IMU file (``default_format`` None: the run
     configuration's ``[input]``, else auto)."""

@@ -46,6 +46,11 @@ EXAMPLES: dict[str, list[str]] = {
         "schuler navigate out/static/imu.csv --align-first 120 --align-method fine --lat 34.25 "
         "--lon 108.9 --h 380 --vertical hold -o out/static/nav.csv",
     ],
+    "integrate": [
+        "schuler integrate out/drive/imu.csv --gnss out/drive/gnss.csv --init "
+        "out/drive/truth.csv --grade tactical --lever-arm 0.5,0,-1.2 --outages 300:60:180 "
+        "--nhc --smooth --truth out/drive/truth.csv -o out/drive/nav.csv",
+    ],
     "crosscheck": [
         "schuler crosscheck out/flight/imu.csv --init out/flight/truth.csv --plot out/cc.png",
     ],

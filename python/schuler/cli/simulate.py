@@ -7,7 +7,7 @@ import argparse
 import logging
 from typing import Any
 
-from ._common import Subcommands, UsageError, command
+from ._common import Subcommands, UsageError, command, floats
 
 log = logging.getLogger("schuler")
 
@@ -55,29 +55,13 @@ def add_parser(sub: Subcommands) -> None:
     add_gnss_options(parser)
 
 
-def _floats(count: str) -> Any:
-    """An argparse type: comma-separated floats, as many as ``count`` says ("3", "2,3")."""
-    allowed = [int(n) for n in count.split(",")]
-
-    def parse(text: str) -> tuple[float, ...]:
-        try:
-            values = tuple(float(x) for x in text.split(","))
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not numbers: {text!r}") from None
-        if len(values) not in allowed:
-            raise argparse.ArgumentTypeError(f"give {' or '.join(map(str, allowed))} numbers")
-        return values
-
-    return parse
-
-
 def add_gnss_options(parser: argparse.ArgumentParser) -> None:
     """The GNSS receiver (gnss.csv) and the wheel odometer (odometer.csv)."""
     group = parser.add_argument_group("GNSS and odometer (profiles only)")
     group.add_argument("--gnss-rate", type=float, metavar="HZ", help="write gnss.csv: fixes at HZ")
     group.add_argument(
         "--gnss-sigma",
-        type=_floats("2,3"),
+        type=floats("2,3"),
         metavar="H,V[,VEL]",
         help="white noise one-sigmas: horizontal and vertical [m], velocity [m/s] (without VEL "
         "the file has no velocity columns); required with --gnss-rate",
@@ -85,7 +69,7 @@ def add_gnss_options(parser: argparse.ArgumentParser) -> None:
     for flag, what in [("--lever-arm", "antenna"), ("--odometer-lever-arm", "wheel")]:
         group.add_argument(
             flag,
-            type=_floats("3"),
+            type=floats("3"),
             metavar="X,Y,Z",
             default=(0.0, 0.0, 0.0),
             help=f"{what} position from the IMU, body FRD [m]",
@@ -95,13 +79,13 @@ def add_gnss_options(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         "--gnss-markov",
-        type=_floats("3"),
+        type=floats("3"),
         metavar="H,V,TAU",
         help="Gauss-Markov position error: one-sigmas [m] and correlation time [s]",
     )
     group.add_argument(
         "--gnss-outliers",
-        type=_floats("2"),
+        type=floats("2"),
         metavar="P,SIZE",
         help="outliers: probability and size [m]",
     )
@@ -117,7 +101,7 @@ def add_gnss_options(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         "--odometer-errors",
-        type=_floats("2,3"),
+        type=floats("2,3"),
         metavar="SCALE,NOISE[,PULSE]",
         default=(0.0, 0.0),
         help="odometer scale factor error, noise [m/s] and distance per pulse [m]",

@@ -13,6 +13,10 @@ v_ned = [0.0, 0.0, 0.0]
 roll_deg = 0.0
 pitch_deg = 0.0
 heading_deg = 30.0
+# optional one-sigmas of this state, for schuler integrate (its --help says the defaults)
+sigma_position_m = [3.0, 3.0, 5.0]        # north, east, down
+sigma_velocity_mps = [0.1, 0.1, 0.1]      # north, east, down
+sigma_attitude_deg = [0.5, 0.5, 2.0]      # roll, pitch, heading
 ```
 
 or a navigation CSV (``t,lat,lon,h,v_n,v_e,v_d,roll,pitch,heading`` with a header, e.g. the
@@ -57,6 +61,18 @@ capture_radius = 500.0   # m: a waypoint is passed within this distance, or abea
 name = "A"
 lat_deg = 34.30
 lon_deg = 108.95
+
+[integration]        # schuler integrate's filter (schuler.integrate.integrate's options)
+gate_probability = 0.9999     # chi-square gate of every update (1 disables it)
+propagation_interval = 1.0    # s between covariance propagations
+max_lag = 0.5                 # s a measurement may precede its update
+rest_window = 1.0             # s, the rest detector's window (--zupt)
+zupt_sigma = 0.01             # m/s
+zaru_sigma = 1e-4             # rad/s (default: the gyros' per-sample noise)
+nhc_sigma = 0.05              # m/s (--nhc)
+aid_interval = 1.0            # s between ZUPT/ZARU/NHC updates
+odometer_sigma = 0.1          # m/s, the odometer's speed (--odometer; default the option's)
+baro_sigma = 1.0              # m, the barometer's height (--baro)
 ```
 
 Errors name the file, the table and the field.
@@ -80,6 +96,21 @@ from ..units import ARCSEC, DEG, DEG_PER_H, DEG_PER_H_PER_G, MICRO_G, PPM
 from .navigation import NAV_COLUMNS
 
 INITIAL_FIELDS = ("t", "lat_deg", "lon_deg", "h", "v_ned", "roll_deg", "pitch_deg", "heading_deg")
+SIGMA_FIELDS = ("sigma_position_m", "sigma_velocity_mps", "sigma_attitude_deg")
+"""The optional one-sigmas of an ``[initial]`` table (read by `schuler integrate`)."""
+INTEGRATION_FIELDS = (
+    "gate_probability",
+    "propagation_interval",
+    "max_lag",
+    "rest_window",
+    "zupt_sigma",
+    "zaru_sigma",
+    "nhc_sigma",
+    "aid_interval",
+    "odometer_sigma",
+    "baro_sigma",
+)
+"""The fields of the ``[integration]`` table: numbers, in the units of the module docs."""
 
 
 class ConfigError(ValueError):
@@ -99,6 +130,16 @@ class Waypoint:
     name: str = ""
 
 
+@dataclass(frozen=True)
+class InitialSigma:
+    """The one-sigmas an ``[initial]`` table gives (None where it gives none): north, east,
+    down [m]; NED velocity [m/s]; roll, pitch, heading [deg]."""
+
+    position_m: tuple[float, float, float] | None = None
+    velocity_mps: tuple[float, float, float] | None = None
+    attitude_deg: tuple[float, float, float] | None = None
+
+
 @dataclass
 class RunConfig:
     """Everything a configuration file sets."""
@@ -110,6 +151,9 @@ class RunConfig:
     route: list[Waypoint] = field(default_factory=list)
     capture_radius: float = 0.0
     initial: np.ndarray | None = None
+    initial_sigma: InitialSigma = field(default_factory=InitialSigma)
+    integration: dict[str, float] = field(default_factory=dict)
+    """The ``[integration]`` table's numbers by field name."""
 
 
 def state_from_angles(
@@ -149,7 +193,7 @@ def initial_from_table(table: Any, where: str) -> np.ndarray:
             f"{where} [initial]: missing field(s) {', '.join(map(repr, missing))} "
             f"(an initial state needs {', '.join(INITIAL_FIELDS)})"
         )
-    _unknown(f"{where} [initial]", table, list(INITIAL_FIELDS))
+    _unknown(f"{where} [initial]", table, [*INITIAL_FIELDS, *SIGMA_FIELDS])
     w = f"{where} [initial]"
     lat = _number(w, "lat_deg", table["lat_deg"])
     if abs(lat) > 90:
@@ -164,6 +208,26 @@ def initial_from_table(table: Any, where: str) -> np.ndarray:
         _number(w, "pitch_deg", table["pitch_deg"]) * DEG,
         _number(w, "heading_deg", table["heading_deg"]) * DEG,
     )
+
+
+def initial_sigma_from_table(table: Any, where: str) -> InitialSigma:
+    """The optional one-sigmas of an ``[initial]`` table (each 3 positive numbers)."""
+    if not isinstance(table, dict):
+        return InitialSigma()
+    w = f"{where} [initial]"
+    values: list[tuple[float, float, float] | None] = []
+    for name in SIGMA_FIELDS:
+        if name not in table:
+            values.append(None)
+            continue
+        v = _vector(w, name, table[name])
+        if not all(x > 0 and math.isfinite(x) for x in v):
+            raise ConfigError(
+                f"{w}: field {name!r} must be 3 positive one-sigmas, got {table[name]!r} (a "
+                "zero sigma tells the filter the value is exact)"
+            )
+        values.append(v)
+    return InitialSigma(*values)
 
 
 def initial_from_csv(path: Path) -> np.ndarray:
@@ -209,6 +273,14 @@ def load_initial(path: str | Path) -> np.ndarray:
     if path.suffix.lower() == ".toml":
         return initial_from_table(_read_toml(path).get("initial"), str(path))
     return initial_from_csv(path)
+
+
+def load_initial_sigma(path: str | Path) -> InitialSigma:
+    """The one-sigmas of ``--init``'s ``[initial]`` table (none for a navigation CSV)."""
+    path = Path(path)
+    if path.suffix.lower() != ".toml":
+        return InitialSigma()
+    return initial_sigma_from_table(_read_toml(path).get("initial"), str(path))
 
 
 # [calibration] fields: TOML name -> (core field, scale, kind)
@@ -265,7 +337,16 @@ def load_config(path: str | Path) -> RunConfig:
     _unknown(
         str(path),
         doc,
-        ["navigation", "vertical", "input", "calibration", "guidance", "waypoint", "initial"],
+        [
+            "navigation",
+            "vertical",
+            "input",
+            "calibration",
+            "guidance",
+            "waypoint",
+            "initial",
+            "integration",
+        ],
     )
     run = RunConfig()
     nav = doc.get("navigation", {})
@@ -311,17 +392,30 @@ def load_config(path: str | Path) -> RunConfig:
         )
     if "initial" in doc:
         run.initial = initial_from_table(doc["initial"], str(path))
+        run.initial_sigma = initial_sigma_from_table(doc["initial"], str(path))
+    integration = doc.get("integration", {})
+    _unknown(f"{path} [integration]", integration, list(INTEGRATION_FIELDS))
+    for name, value in integration.items():
+        x = _number(f"{path} [integration]", name, value)
+        if not x > 0:
+            raise ConfigError(f"{path} [integration]: field {name!r} must be positive, got {x}")
+        run.integration[name] = x
     return run
 
 
 __all__ = [
+    "INTEGRATION_FIELDS",
+    "SIGMA_FIELDS",
     "ConfigError",
+    "InitialSigma",
     "RunConfig",
     "Waypoint",
     "calibration_from_table",
     "initial_from_csv",
     "initial_from_table",
+    "initial_sigma_from_table",
     "load_config",
     "load_initial",
+    "load_initial_sigma",
     "state_from_angles",
 ]
