@@ -1,0 +1,346 @@
+"""``schuler integrate`` as a user runs it, on ``schuler simulate``'s files.
+
+One short land drive (a static start, turns, a stop; tactical grade, GNSS at 1 Hz with 1 m
+horizontal and 2 m vertical one-sigmas and 0.1 m/s velocity ones, the antenna 0.5 m ahead of and
+1.2 m above the IMU, a 10 Hz odometer, the barometer) is simulated once; the command runs on its
+files. The references nobody here wrote: the simulator's exact truth (``--truth``), the GNSS
+file's own times (the outage windows, the time offset), and the fix sigma the filter must beat.
+Each option is shown to reach the filter by what it changes in the summary, the output columns
+or the innovations file.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import run_cli
+
+PROFILE = """
+[initial]
+lat_deg = 30.528
+lon_deg = 114.356
+h = 22.0
+v_ned = [0.0, 0.0, 0.0]
+heading_deg = 40.0
+pitch_deg = 0.0
+roll_deg = 0.0
+
+[[segment]]
+type = "hold"
+duration = 30.0
+
+[[segment]]
+type = "accelerate"
+duration = 10.0
+acceleration = 1.5
+
+[[segment]]
+type = "hold"
+duration = 40.0
+
+[[segment]]
+type = "turn-to"
+heading_deg = 130.0
+rate_dps = 6.0
+
+[[segment]]
+type = "hold"
+duration = 60.0
+
+[[segment]]
+type = "turn-to"
+heading_deg = 40.0
+rate_dps = 4.0
+
+[[segment]]
+type = "hold"
+duration = 60.0
+
+[[segment]]
+type = "accelerate"
+duration = 10.0
+acceleration = -1.5
+
+[[segment]]
+type = "hold"
+duration = 20.0
+"""
+
+LEVER_ARM = "0.5,0,-1.2"
+OUTAGES = "100:30:90"
+"""Two 30 s outages inside the 267 s drive: 100-130 s and 190-220 s."""
+
+
+@pytest.fixture(scope="module")
+def drive(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The simulated drive's directory: imu.csv, truth.csv, gnss.csv, odometer.csv, baro.csv."""
+    root = tmp_path_factory.mktemp("integrate")
+    (root / "drive.toml").write_text(PROFILE)
+    out = root / "drive"
+    result = run_cli(
+        "simulate", root / "drive.toml", "-o", out, "--grade", "tactical", "--seed", "7",
+        "--gnss-rate", "1", "--gnss-sigma", "1,2,0.1", "--lever-arm", LEVER_ARM,
+        "--odometer-rate", "10", "--odometer-errors", "0.002,0.05",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    for name in ("imu.csv", "truth.csv", "gnss.csv", "odometer.csv", "baro.csv"):
+        assert (out / name).exists(), name
+    return out
+
+
+def integrate(drive: Path, name: str, *options: object) -> dict:
+    """``schuler integrate`` on the drive with ``options`` into ``NAME.csv``; its --json."""
+    result = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--init",
+        drive / "truth.csv", "-o", drive / f"{name}.csv", "--json", *options,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def columns(path: Path) -> dict[str, np.ndarray]:
+    with path.open() as f:
+        header = next(csv.reader(f))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def gnss_times(drive: Path) -> np.ndarray:
+    return columns(drive / "gnss.csv")["t"]
+
+
+def in_outages(t: np.ndarray) -> np.ndarray:
+    """The windows of ``OUTAGES`` by their definition (start included, end excluded)."""
+    start, length, every = (float(x) for x in OUTAGES.split(":"))
+    phase = t - start
+    return (phase >= 0) & (np.mod(phase, every) < length)
+
+
+def test_all_fixes_beat_the_fix_noise_and_the_smoother_does_better(drive):
+    """With every fix: the horizontal error RMS against the exact truth is below the fixes'
+    1 m one-sigma, the smoothed one smaller again; at least 90 % of the rows within 3 sigma
+    per position axis (and the heading); every written file is there."""
+    doc = integrate(drive, "all", "--grade", "tactical", "--lever-arm", LEVER_ARM, "--smooth",
+                    "--truth", drive / "truth.csv")  # fmt: skip
+    forward, smoothed = doc["evaluation"]["forward"], doc["evaluation"]["smoothed"]
+    print(json.dumps(doc["evaluation"], indent=1))
+    assert forward["horizontal_rms_m"] < 1.0
+    assert smoothed["horizontal_rms_m"] < forward["horizontal_rms_m"]
+    assert forward["vertical_rms_m"] < 2.0
+    for axis in ("north", "east", "down", "heading"):
+        assert forward["within_3_sigma"][axis] >= 0.9, axis
+    assert doc["summary"]["gnss_in_outages"] == 0
+    n_fixes = len(gnss_times(drive))
+    assert n_fixes - 2 <= doc["summary"]["gnss_used"] <= n_fixes
+    for key in ("output", "innovations", "smoothed", "record"):
+        assert Path(doc["outputs"][key]).stat().st_size > 0, key
+    nav = columns(drive / "all.csv")
+    assert list(nav)[:10] == ["t", "lat", "lon", "h", "v_n", "v_e", "v_d", "roll", "pitch",
+                              "heading"]  # fmt: skip
+    assert "sigma_heading_deg" in nav and "updated" in nav
+    record = json.loads((drive / "all.run.json").read_text())
+    assert record["evaluation"]["forward"]["horizontal_rms_m"] == forward["horizontal_rms_m"]
+    assert record["errors"] == "grade tactical" and record["lever_arm"] == [0.5, 0.0, -1.2]
+
+
+def test_outages_drift_within_the_predicted_envelope(drive):
+    """``--outages``: the fixes inside the windows (counted from the GNSS file's own times) are
+    left out, rows come at 1 Hz through the outages, and each outage's largest horizontal
+    drift against the truth lies within 3 times the filter's predicted one-sigma drift; the
+    printed text carries the same numbers."""
+    doc = integrate(drive, "outages", "--grade", "tactical", "--lever-arm", LEVER_ARM,
+                    "--outages", OUTAGES, "--truth", drive / "truth.csv")  # fmt: skip
+    summary, outages = doc["summary"], doc["evaluation"]["forward"]["outages"]
+    assert summary["gnss_in_outages"] == int(np.count_nonzero(in_outages(gnss_times(drive))))
+    assert [(w["start"], w["end"]) for w in outages["windows"]] == [(100, 130), (190, 220)]
+    for w in outages["windows"]:
+        assert w["rows"] >= 29
+        assert w["horizontal_m"] <= 3.0 * w["predicted_horizontal_m"], w
+        assert w["vertical_m"] <= 3.0 * w["predicted_vertical_m"], w
+    rms = np.sqrt(np.mean([w["horizontal_m"] ** 2 for w in outages["windows"]]))
+    assert outages["rms_horizontal_m"] == pytest.approx(rms, rel=1e-12)
+    t = columns(drive / "outages.csv")["t"]
+    assert np.allclose(np.diff(t), 1.0)
+    text = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--init",
+        drive / "truth.csv", "-o", drive / "outages-text.csv", "--grade", "tactical",
+        "--lever-arm", LEVER_ARM, "--outages", OUTAGES, "--truth", drive / "truth.csv",
+    )  # fmt: skip
+    assert text.returncode == 0, text.stderr
+    assert f"{outages['rms_horizontal_m']:.3f} m (predicted" in text.stdout
+    assert "100..130 s: horizontal" in text.stdout
+
+
+def test_every_option_reaches_the_filter(drive, tmp_path):
+    """Each option changes what it should: the states (scale-factor columns NaN with 15), the
+    aids (their kinds in the updates), the odometer and barometer files (their kinds), the row
+    rate, the GNSS time offset (the innovations' GNSS times), the lever arm (the position
+    innovations' NIS), the gate of the run configuration's [integration] table (more
+    rejections), the errors TOML (the same run as its grade)."""
+    base = ("--grade", "tactical", "--lever-arm", LEVER_ARM)
+    run15 = integrate(drive, "s15", *base, "--states", "15")
+    run21 = integrate(drive, "s21", *base, "--states", "21")
+    scale15 = [c for c in columns(drive / "s15.csv") if "scale" in c]
+    assert scale15, "no scale-factor columns"
+    assert all(np.isnan(columns(drive / "s15.csv")[c]).all() for c in scale15)
+    assert all(np.isfinite(columns(drive / "s21.csv")[c]).all() for c in scale15)
+    assert run15["summary"]["final"] != run21["summary"]["final"]
+
+    aided = integrate(drive, "aided", *base, "--zupt", "--nhc", "--odometer",
+                      drive / "odometer.csv", "--odometer-sigma", "0.1", "--baro",
+                      drive / "baro.csv", "--baro-sigma", "1.5")  # fmt: skip
+    updates = aided["summary"]["updates"]
+    for kind in ("zero_velocity", "non_holonomic", "odometer_speed", "height"):
+        assert updates[kind]["accepted"] > 0, (kind, updates)
+    for kind in ("zero_velocity", "non_holonomic", "odometer_speed", "height"):
+        assert run21["summary"]["updates"].get(kind, {"accepted": 0})["accepted"] == 0, kind
+
+    integrate(drive, "rate", *base, "--output-rate", "2")
+    assert np.allclose(np.diff(columns(drive / "rate.csv")["t"]), 0.5)
+
+    integrate(drive, "offset", *base, "--gnss-time-offset", "0.25")
+    innovations = columns(drive / "offset.innovations.csv")
+    used = np.unique(innovations["t"][innovations["kind"] == 0])
+    assert np.allclose(used, gnss_times(drive)[: len(used)] + 0.25)
+
+    wrong = integrate(drive, "no-lever", "--grade", "tactical")
+    nis = wrong["summary"]["updates"]["gnss_position"]["nis_per_dof"]
+    assert nis > 2.0 * run21["summary"]["updates"]["gnss_position"]["nis_per_dof"]
+
+    config = tmp_path / "gate.toml"
+    config.write_text("[integration]\ngate_probability = 0.5\n")
+    gated = integrate(drive, "gated", *base, "--config", config)
+    rejected = gated["summary"]["updates"]["gnss_position"]["rejected"]
+    assert rejected > run21["summary"]["updates"]["gnss_position"]["rejected"] + 10
+
+    errors = tmp_path / "errors.toml"
+    errors.write_text('grade = "tactical"\n')
+    same = integrate(drive, "errors", "--errors", errors, "--lever-arm", LEVER_ARM)
+    assert same["summary"]["final"] == run21["summary"]["final"]
+
+
+def test_init_sigmas_and_align_first(drive, tmp_path):
+    """The [initial] table's one-sigmas reach the filter (the first row's sigmas are theirs,
+    grown by one propagation at most); --align-first starts from the alignment at rest."""
+    truth = columns(drive / "truth.csv")
+    init = tmp_path / "init.toml"
+    init.write_text(
+        "[initial]\n"
+        f"t = {truth['t'][0]}\nlat_deg = {truth['lat'][0]}\nlon_deg = {truth['lon'][0]}\n"
+        f"h = {truth['h'][0]}\nv_ned = [0.0, 0.0, 0.0]\nroll_deg = {truth['roll'][0]}\n"
+        f"pitch_deg = {truth['pitch'][0]}\nheading_deg = {truth['heading'][0]}\n"
+        "sigma_position_m = [20.0, 20.0, 30.0]\nsigma_velocity_mps = [0.2, 0.2, 0.2]\n"
+        "sigma_attitude_deg = [0.1, 0.1, 3.0]\n"
+    )
+    result = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--init", init,
+        "--grade", "tactical", "--lever-arm", LEVER_ARM, "-o", tmp_path / "sig.csv", "-q",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    record = json.loads((tmp_path / "sig.run.json").read_text())
+    assert record["initial_sigma"]["north_m"] == 20.0
+    assert record["initial_sigma"]["down_m"] == 30.0
+    assert record["initial_sigma"]["phi_d_rad"] == pytest.approx(np.radians(3.0))
+
+    aligned = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--align-first", "20",
+        "--lat", truth["lat"][0], "--lon", truth["lon"][0], "--h", truth["h"][0],
+        "--grade", "tactical", "--lever-arm", LEVER_ARM, "-o", tmp_path / "aligned.csv",
+        "--zupt", "--truth", drive / "truth.csv", "--json",
+    )  # fmt: skip
+    assert aligned.returncode == 0, aligned.stderr
+    doc = json.loads(aligned.stdout)
+    assert doc["evaluation"]["forward"]["horizontal_rms_m"] < 2.0
+    record = json.loads((tmp_path / "aligned.run.json").read_text())
+    assert record["alignment"]["t1"] == pytest.approx(truth["t"][0] + 20.0, abs=0.02)
+    assert record["initial_sigma"]["phi_d_rad"] == pytest.approx(
+        np.radians(record["alignment"]["heading_sigma_deg"])
+    )
+
+
+def _fails(*args: object) -> tuple[int, str]:
+    result = run_cli("integrate", *args)
+    return result.returncode, result.stderr
+
+
+def test_user_errors_say_what_to_do(drive, tmp_path):
+    imu, gnss, truth = drive / "imu.csv", drive / "gnss.csv", drive / "truth.csv"
+    out = tmp_path / "nav.csv"
+    code, err = _fails(imu, "--gnss", gnss, "--grade", "tactical", "-o", out)
+    assert code == 2 and "--init" in err and "--align-first" in err, err
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "-o", out)
+    assert code == 2 and "--grade" in err and "--errors" in err, err
+    errors = tmp_path / "e.toml"
+    errors.write_text('grade = "tactical"\n')
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "tactical", "--errors",
+                       errors, "-o", out)  # fmt: skip
+    assert code == 2 and "not both" in err, err
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "tactical", "-o", gnss)
+    assert code == 2 and "would overwrite the --gnss file" in err, err
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "tactical", "-o", out,
+                       "--truth", tmp_path / "nav.innovations.csv")  # fmt: skip
+    assert code == 2 and "innovations file" in err and "the --truth file" in err, err
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "tactical", "--lat",
+                       "30", "-o", out)  # fmt: skip
+    assert code == 2 and "--align-first" in err, err
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "no-such", "-o", out)
+    assert code == 2 and "--grade" in err, err
+    # A GNSS file without sigma columns needs --gnss-sigma: the pipeline says so, with the line.
+    g = columns(gnss)
+    bare = tmp_path / "bare.csv"
+    np.savetxt(bare, np.column_stack([g["t"], g["lat"], g["lon"], g["h"]]), delimiter=",",
+               header="t,lat,lon,h", comments="", fmt="%.12g")  # fmt: skip
+    code, err = _fails(imu, "--gnss", bare, "--init", truth, "--grade", "tactical", "-o", out)
+    assert code == 1 and "--gnss-sigma" in err and "line 2" in err, err
+    ok = run_cli(
+        "integrate", imu, "--gnss", bare, "--init", truth, "--grade", "tactical", "--lever-arm",
+        LEVER_ARM, "--gnss-sigma", "1,2", "-o", out, "-q",
+    )  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout == ""
+
+
+def test_truth_errors_of_known_offsets(drive, tmp_path):
+    """The evaluation of ``--truth`` on a solution made from the truth itself with known
+    offsets: 2.5 m north, -4 m east, 2 m up, heading +2 deg, and inside the outages a horizontal
+    error ramping linearly to 7 m (the core's outage metric through ``_core.outage_drift``
+    finds the ramp's last row's value); the sigmas 1 m (2 m east) and 1 deg."""
+    from schuler import earth
+    from schuler.cli import _truth
+
+    t_all = columns(drive / "truth.csv")
+    keep = np.arange(0, len(t_all["t"]), 50)  # every 0.5 s
+    c = {k: v[keep].copy() for k, v in t_all.items()}
+    lat = np.radians(c["lat"])
+    r_m, r_n = earth.radii(lat)
+    ramp = np.where(in_outages(c["t"]), 7.0 * np.mod(c["t"] - 100.0, 90.0) / 29.5, 0.0)
+    north = 2.5 + ramp
+    c["lat"] = c["lat"] + np.degrees(north / (r_m + c["h"]))
+    c["lon"] = c["lon"] + np.degrees(-4.0 / ((r_n + c["h"]) * np.cos(lat)))
+    c["h"] = c["h"] + 2.0
+    c["heading"] = np.mod(c["heading"] + 2.0, 360.0)
+    names = [*list(c)[:10], "sigma_north_m", "sigma_east_m", "sigma_down_m", "sigma_heading_deg"]
+    ones = np.ones_like(c["t"])
+    data = np.column_stack([c[k] for k in list(c)[:10]] + [ones, 2 * ones, ones, ones])
+    nav = tmp_path / "shifted.csv"
+    np.savetxt(nav, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    e = _truth.errors(nav, drive / "truth.csv")
+    assert np.allclose(e["ned"][:, 0], north, atol=1e-6)
+    assert np.allclose(e["ned"][:, 1], -4.0, atol=1e-6)
+    assert np.allclose(e["ned"][:, 2], -2.0, atol=1e-6)
+    assert np.allclose(e["heading_deg"], 2.0, atol=1e-9)
+    r = _truth.evaluate(nav, drive / "truth.csv", OUTAGES)
+    assert r["within_3_sigma"]["east"] == 1.0 and r["within_3_sigma"]["heading"] == 1.0
+    assert r["within_3_sigma"]["north"] == pytest.approx(np.mean(north <= 3.0))
+    assert r["within_3_sigma"]["down"] == 1.0
+    assert r["vertical_max_m"] == pytest.approx(2.0, abs=1e-6)
+    o = r["outages"]
+    assert [(w["start"], w["end"]) for w in o["windows"]] == [(100, 130), (190, 220)]
+    for w in o["windows"]:  # the ramp's last row, 29.5 s into the outage, is 7 m
+        assert w["horizontal_m"] == pytest.approx(np.hypot(2.5 + 7.0, 4.0), abs=1e-5)
+        assert w["predicted_horizontal_m"] == pytest.approx(np.sqrt(5.0))
+        assert w["vertical_m"] == pytest.approx(2.0, abs=1e-6)
