@@ -68,7 +68,7 @@ nav:
   - Guides:
       - Simulation: simulation.md
       - Navigation: navigation.md
-      - GNSS and aiding files: integration.md
+      - "GNSS/INS integration": integration.md
       - Self-test: selftest.md
       - Alignment: alignment.md
       - Calibration: calibration.md
