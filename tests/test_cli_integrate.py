@@ -176,7 +176,7 @@ def test_outages_drift_within_the_predicted_envelope(drive):
 
 
 def test_every_option_reaches_the_filter(drive, tmp_path):
-    """Each option changes what it should: the states (scale-factor columns NaN with 15), the
+    """Each option changes what it should: the states (no scale-factor columns with 15), the
     aids (their kinds in the updates), the odometer and barometer files (their kinds), the row
     rate, the GNSS time offset (the innovations' GNSS times), the lever arm (the position
     innovations' NIS), the gate of the run configuration's [integration] table (more
@@ -184,10 +184,10 @@ def test_every_option_reaches_the_filter(drive, tmp_path):
     base = ("--grade", "tactical", "--lever-arm", LEVER_ARM)
     run15 = integrate(drive, "s15", *base, "--states", "15")
     run21 = integrate(drive, "s21", *base, "--states", "21")
-    scale15 = [c for c in columns(drive / "s15.csv") if "scale" in c]
-    assert scale15, "no scale-factor columns"
-    assert all(np.isnan(columns(drive / "s15.csv")[c]).all() for c in scale15)
-    assert all(np.isfinite(columns(drive / "s21.csv")[c]).all() for c in scale15)
+    scale21 = [c for c in columns(drive / "s21.csv") if "scale" in c]
+    assert len(scale21) == 12, "the scale factors and their sigmas, 3 axes each"
+    assert all(np.isfinite(columns(drive / "s21.csv")[c]).all() for c in scale21)
+    assert not [c for c in columns(drive / "s15.csv") if "scale" in c]
     assert run15["summary"]["final"] != run21["summary"]["final"]
 
     aided = integrate(drive, "aided", *base, "--zupt", "--nhc", "--odometer",
@@ -203,8 +203,9 @@ def test_every_option_reaches_the_filter(drive, tmp_path):
     assert np.allclose(np.diff(columns(drive / "rate.csv")["t"]), 0.5)
 
     integrate(drive, "offset", *base, "--gnss-time-offset", "0.25")
-    innovations = columns(drive / "offset.innovations.csv")
-    used = np.unique(innovations["t"][innovations["kind"] == 0])
+    with (drive / "offset.innovations.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    used = np.unique([float(r["t"]) for r in rows if r["kind"] == "gnss_position"])
     assert np.allclose(used, gnss_times(drive)[: len(used)] + 0.25)
 
     wrong = integrate(drive, "no-lever", "--grade", "tactical")
