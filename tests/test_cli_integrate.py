@@ -19,56 +19,24 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-PROFILE = """
-[initial]
-lat_deg = 30.528
-lon_deg = 114.356
-h = 22.0
-v_ned = [0.0, 0.0, 0.0]
-heading_deg = 40.0
-pitch_deg = 0.0
-roll_deg = 0.0
-
-[[segment]]
-type = "hold"
-duration = 30.0
-
-[[segment]]
-type = "accelerate"
-duration = 10.0
-acceleration = 1.5
-
-[[segment]]
-type = "hold"
-duration = 40.0
-
-[[segment]]
-type = "turn-to"
-heading_deg = 130.0
-rate_dps = 6.0
-
-[[segment]]
-type = "hold"
-duration = 60.0
-
-[[segment]]
-type = "turn-to"
-heading_deg = 40.0
-rate_dps = 4.0
-
-[[segment]]
-type = "hold"
-duration = 60.0
-
-[[segment]]
-type = "accelerate"
-duration = 10.0
-acceleration = -1.5
-
-[[segment]]
-type = "hold"
-duration = 20.0
-"""
+INITIAL = (
+    "lat_deg = 30.528, lon_deg = 114.356, h = 22.0, v_ned = [0.0, 0.0, 0.0], heading_deg = 40.0"
+)
+SEGMENTS = [
+    '{type = "hold", duration = 30.0}',
+    '{type = "accelerate", duration = 10.0, acceleration = 1.5}',
+    '{type = "hold", duration = 40.0}',
+    '{type = "turn-to", heading_deg = 130.0, rate_dps = 6.0}',
+    '{type = "hold", duration = 60.0}',
+    '{type = "turn-to", heading_deg = 40.0, rate_dps = 4.0}',
+    '{type = "hold", duration = 60.0}',
+    '{type = "accelerate", duration = 10.0, acceleration = -1.5}',
+    '{type = "hold", duration = 20.0}',
+]
+PROFILE = (
+    f"initial = {{{INITIAL}, pitch_deg = 0.0, roll_deg = 0.0}}\nsegment = [{', '.join(SEGMENTS)}]\n"
+)
+"""267 s: at rest 30 s, to 15 m/s, turns right and back left, a stop at the end of 20 s."""
 
 LEVER_ARM = "0.5,0,-1.2"
 OUTAGES = "100:30:90"

@@ -102,13 +102,6 @@ def add_parser(sub: Subcommands) -> None:
         help="do not check that magnitudes fit increments or rates",
     )
     f = parser.add_argument_group("filter")
-    f.add_argument(
-        "--lever-arm",
-        type=floats("3"),
-        metavar="X,Y,Z",
-        default=(0.0, 0.0, 0.0),
-        help="the GNSS antenna from the IMU, body FRD [m] (default 0,0,0)",
-    )
     f.add_argument("--grade", default=None, help="the IMU's error model: a grade preset")
     f.add_argument(
         "--errors",
@@ -116,6 +109,13 @@ def add_parser(sub: Subcommands) -> None:
         default=None,
         help="the IMU's error model: the errors TOML of schuler analyze (one of --grade and "
         "--errors is needed: the process noise and the bias one-sigmas come from it)",
+    )
+    f.add_argument(
+        "--lever-arm",
+        type=floats("3"),
+        metavar="X,Y,Z",
+        default=(0.0, 0.0, 0.0),
+        help="the GNSS antenna from the IMU, body FRD [m] (default 0,0,0)",
     )
     f.add_argument(
         "--states",
@@ -143,7 +143,6 @@ def add_parser(sub: Subcommands) -> None:
         "--output-rate",
         type=float,
         metavar="HZ",
-        default=None,
         help="a row every 1/HZ s (default: a row after every epoch with updates)",
     )
     g = parser.add_argument_group("GNSS and aiding files")
@@ -151,7 +150,6 @@ def add_parser(sub: Subcommands) -> None:
         "--gnss-sigma",
         type=floats("2,3"),
         metavar="H,V[,VEL]",
-        default=None,
         help="one-sigmas for a GNSS file without them: horizontal, vertical [m], velocity "
         "[m/s] (no default: a file without sigmas needs it)",
     )
