@@ -2,7 +2,7 @@
 into a navigation file with one-sigmas, an innovations file and the run record (the work is
 ``_core.integrate_file``, the Rust pipeline; ``--align-first`` is
 [`schuler.align.from_file`][schuler.align.from_file] on the head of the file, ``--truth`` the
-evaluation of `schuler.cli._truth`)."""
+evaluation of `schuler._truth`)."""
 
 from __future__ import annotations
 
@@ -189,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .. import _core
     from ..files import json_ready, run_record
-    from . import _truth
+    from .. import _truth
     from ._progress import Progress
 
     errors, errors_source = _error_model(args)

@@ -1,4 +1,5 @@
-"""``schuler integrate --truth``: the errors of an integrated solution against a truth file.
+"""The errors of an integrated solution against a truth file (``schuler integrate --truth`` and
+the report of an integrated run).
 
 The solution's rows (a navigation CSV with the one-sigma columns ``sigma_north_m`` ...
 ``sigma_heading_deg``, as ``schuler integrate`` writes it) are compared with the truth (a
@@ -31,7 +32,7 @@ def errors(nav_path: str | Path, truth_path: str | Path) -> dict[str, np.ndarray
     """The errors (solution minus truth) at the solution's rows inside the truth's span: ``t``
     [s], ``ned`` ``(k, 3)`` [m], ``heading_deg``, the one-sigmas ``sigma_ned`` ``(k, 3)`` [m]
     and ``sigma_heading_deg``, and ``outside`` (rows left out: beyond the truth's times)."""
-    from .. import earth, files
+    from . import earth, files
 
     columns = files.read_columns(nav_path)
     nav = files.navigation_from_columns(nav_path, columns)
@@ -142,8 +143,8 @@ def outage_drift(e: dict[str, np.ndarray], outages: str) -> dict[str, Any]:
 
 
 def evaluate(nav_path: str | Path, truth_path: str | Path, outages: str | None) -> dict[str, Any]:
-    """[`statistics`][schuler.cli._truth.statistics] of the solution in ``nav_path`` and, with
-    ``outages``, its [`outage_drift`][schuler.cli._truth.outage_drift]."""
+    """[`statistics`][schuler._truth.statistics] of the solution in ``nav_path`` and, with
+    ``outages``, its [`outage_drift`][schuler._truth.outage_drift]."""
     e = errors(nav_path, truth_path)
     result = statistics(e)
     if outages is not None:
