@@ -278,8 +278,7 @@ def test_truth_errors_of_known_offsets(drive, tmp_path):
     offsets: 2.5 m north, -4 m east, 2 m up, heading +2 deg, and inside the outages a horizontal
     error ramping linearly to 7 m (the core's outage metric through ``_core.outage_drift``
     finds the ramp's last row's value); the sigmas 1 m (2 m east) and 1 deg."""
-    from schuler import earth
-    from schuler import _truth
+    from schuler import _truth, earth
 
     t_all = columns(drive / "truth.csv")
     keep = np.arange(0, len(t_all["t"]), 50)  # every 0.5 s

@@ -187,9 +187,8 @@ def run(args: argparse.Namespace) -> int:
     """Integrate, evaluate against the truth, write the run record, print."""
     from dataclasses import asdict
 
-    from .. import _core
+    from .. import _core, _truth
     from ..files import json_ready, run_record
-    from .. import _truth
     from ._progress import Progress
 
     errors, errors_source = _error_model(args)
