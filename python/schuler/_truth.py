@@ -104,7 +104,7 @@ def outage_drift(e: dict[str, np.ndarray], outages: str) -> dict[str, Any]:
     """The KF-GINS outage metric of the errors and its prediction from the one-sigmas (the
     core's ``analysis::outages``): per outage its window, the largest horizontal and vertical
     drift [m] and the predicted ones, then the RMS of each over the outages."""
-    from .. import _core
+    from . import _core
 
     m = _core.outage_drift(
         outages,
