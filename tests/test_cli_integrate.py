@@ -119,7 +119,7 @@ def test_outages_drift_within_the_predicted_envelope(drive):
     """``--outages``: the fixes inside the windows (counted from the GNSS file's own times) are
     left out, rows come at 1 Hz through the outages, and each outage's largest horizontal
     drift against the truth lies within 3 times the filter's predicted one-sigma drift; the
-    printed text carries the same numbers."""
+    printed text and ``schuler report``'s page carry the same numbers."""
     doc = integrate(drive, "outages", "--grade", "tactical", "--lever-arm", LEVER_ARM,
                     "--outages", OUTAGES, "--truth", drive / "truth.csv")  # fmt: skip
     summary, outages = doc["summary"], doc["evaluation"]["forward"]["outages"]
@@ -141,6 +141,16 @@ def test_outages_drift_within_the_predicted_envelope(drive):
     assert text.returncode == 0, text.stderr
     assert f"{outages['rms_horizontal_m']:.3f} m (predicted" in text.stdout
     assert "100..130 s: horizontal" in text.stdout
+    # The report of the integrated run: its four figures, the update counts and the errors.
+    page = drive / "outages-report.html"
+    report = run_cli("report", drive / "outages.csv", "--truth", drive / "truth.csv", "-o", page)
+    assert report.returncode == 0, report.stderr
+    html = page.read_text()
+    for name in ("track-fixes", "filter-errors", "innovations", "sensors"):
+        assert (drive / f"outages-report-{name}.png").stat().st_size > 10_000, name
+        assert f'id="{name}"' in html, name
+    assert "updates: gnss_position" in html and "errors against the truth" in html
+    assert f"horizontal RMS {doc['evaluation']['forward']['horizontal_rms_m']:.3f} m" in html
 
 
 def test_every_option_reaches_the_filter(drive, tmp_path):
@@ -312,3 +322,15 @@ def test_truth_errors_of_known_offsets(drive, tmp_path):
         assert w["horizontal_m"] == pytest.approx(np.hypot(2.5 + 7.0, 4.0), abs=1e-5)
         assert w["predicted_horizontal_m"] == pytest.approx(np.sqrt(5.0))
         assert w["vertical_m"] == pytest.approx(2.0, abs=1e-6)
+
+
+def test_outage_windows_for_the_report():
+    """The report shades the windows of START:LENGTH:EVERY that overlap the run (start
+    included, end excluded, as the core defines them; ``inf``: one window)."""
+    from schuler._report_integration import outage_windows
+
+    assert outage_windows(OUTAGES, 0.0, 267.0) == [(100, 130), (190, 220)]
+    assert outage_windows(OUTAGES, 120.0, 200.0) == [(100, 130), (190, 220)]
+    assert outage_windows("50:10:inf", 0.0, 1000.0) == [(50, 60)]
+    assert outage_windows("500:10:100", 0.0, 267.0) == []
+    assert outage_windows(None, 0.0, 1.0) == []

@@ -167,6 +167,10 @@ def build(
 
     if truth is not None:
         report.figures.append(_errors_figure(nav, truth, grade, truth_csv, report))
+    from . import _report_integration
+
+    if _report_integration.is_integrated(columns):
+        _report_integration.add(report, nav_csv, columns, nav, truth_csv, record)
 
     extra = _extra_columns(columns)
     shown = [

@@ -176,13 +176,6 @@ def add_parser(sub: Subcommands) -> None:
     )
 
 
-def beside(output: str | Path, what: str) -> Path:
-    """``out/nav.csv`` -> ``out/nav.WHAT.csv`` (the files written beside the output)."""
-    output = Path(output)
-    name = output.name.split(".")[0] or output.name
-    return output.with_name(f"{name}.{what}.csv")
-
-
 def run(args: argparse.Namespace) -> int:
     """Integrate, evaluate against the truth, write the run record, print."""
     from dataclasses import asdict
@@ -330,9 +323,12 @@ def _outputs(args: argparse.Namespace) -> dict[str, Path]:
     of them an input."""
     from ..files import run_record
 
-    outputs = {"output": Path(args.output), "innovations": beside(args.output, "innovations")}
+    outputs = {
+        "output": Path(args.output),
+        "innovations": run_record.beside(args.output, "innovations"),
+    }
     if args.smooth:
-        outputs["smoothed"] = beside(args.output, "smoothed")
+        outputs["smoothed"] = run_record.beside(args.output, "smoothed")
     outputs["record"] = run_record.record_path(args.output)
     inputs = {
         "IMU": args.imu,

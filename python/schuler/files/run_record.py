@@ -26,6 +26,14 @@ def record_path(nav: str | Path) -> Path:
     return nav.with_name(f"{name}.run.json")
 
 
+def beside(nav: str | Path, what: str) -> Path:
+    """``nav.csv`` -> ``nav.WHAT.csv`` beside it (``schuler integrate``'s ``innovations`` and
+    ``smoothed`` files)."""
+    nav = Path(nav)
+    name = nav.name.split(".")[0] or nav.name
+    return nav.with_name(f"{name}.{what}.csv")
+
+
 def state_record(state: Any) -> dict[str, float | list[float]]:
     """A state row ``(t, lat, lon, h, v_n, v_e, v_d, q_nb)`` in the units of the files."""
     import numpy as np
@@ -112,7 +120,17 @@ def report_rows(record: dict[str, Any]) -> list[tuple[str, str]]:
             )
         )
     summary = record.get("summary") or {}
-    if summary:
+    if summary and "gnss_used" in summary:  # schuler integrate's
+        rows.append(
+            (
+                "run",
+                f"{summary.get('samples')} samples, {summary.get('rows')} rows, "
+                f"{summary.get('gnss_used')} GNSS fixes used, {summary.get('gnss_in_outages')} "
+                f"left out in outages, {len(summary.get('warnings') or [])} warnings, "
+                f"{record.get('elapsed_s', 0):.2f} s",
+            )
+        )
+    elif summary:
         rows.append(
             (
                 "run",
@@ -125,4 +143,11 @@ def report_rows(record: dict[str, Any]) -> list[tuple[str, str]]:
     return rows
 
 
-__all__ = ["read_run_record", "record_path", "report_rows", "state_record", "write_run_record"]
+__all__ = [
+    "beside",
+    "read_run_record",
+    "record_path",
+    "report_rows",
+    "state_record",
+    "write_run_record",
+]
