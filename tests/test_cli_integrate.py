@@ -334,3 +334,21 @@ def test_outage_windows_for_the_report():
     assert outage_windows("50:10:inf", 0.0, 1000.0) == [(50, 60)]
     assert outage_windows("500:10:100", 0.0, 267.0) == []
     assert outage_windows(None, 0.0, 1.0) == []
+
+
+def test_outages_outside_the_run_are_said_not_measured(drive, tmp_path):
+    """Outage windows after the run's end: the evaluation says why there is no drift instead
+    of failing the run."""
+    from schuler import _truth
+
+    t = columns(drive / "truth.csv")
+    keep = np.arange(0, len(t["t"]), 100)
+    names = [*list(t)[:10], "sigma_north_m", "sigma_east_m", "sigma_down_m", "sigma_heading_deg"]
+    ones = np.ones(len(keep))
+    data = np.column_stack([t[k][keep] for k in list(t)[:10]] + [ones] * 4)
+    nav = tmp_path / "exact.csv"
+    np.savetxt(nav, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    r = _truth.evaluate(nav, drive / "truth.csv", "1000:10:100")
+    assert "outages" not in r and "no outage window" in r["outages_unmeasured"]
+    assert r["horizontal_max_m"] < 1e-6
+    assert any("no outage drift" in line for line in _truth.text("forward", r))

@@ -96,7 +96,7 @@ def add(
     import matplotlib.pyplot as plt
 
     from . import _truth
-    from .report import Figure, _local_en, _png
+    from .report import Figure, _local_en, _plane, _png
 
     record = record or {}
     filter_config = record.get("filter") or {}
@@ -132,12 +132,7 @@ def add(
         if inside.any():
             ax.plot(fe[inside], fn[inside], "x", ms=3, color="C3", label="left out (outages)")
     ax.plot(east, north, lw=1.2, color="C0", label="solution")
-    ax.set_xlabel("east [m]")
-    ax.set_ylabel("north [m]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("track and GNSS fixes (local plane at the start)")
+    _plane(ax, "m", "track and GNSS fixes (local plane at the start)")
     report.figures.append(Figure("track-fixes", "Track and GNSS fixes", _png(fig)))
 
     # The errors against the truth inside the filter's envelopes.

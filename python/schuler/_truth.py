@@ -144,11 +144,19 @@ def outage_drift(e: dict[str, np.ndarray], outages: str) -> dict[str, Any]:
 
 def evaluate(nav_path: str | Path, truth_path: str | Path, outages: str | None) -> dict[str, Any]:
     """[`statistics`][schuler._truth.statistics] of the solution in ``nav_path`` and, with
-    ``outages``, its [`outage_drift`][schuler._truth.outage_drift]."""
+    ``outages``, its [`outage_drift`][schuler._truth.outage_drift] (``outages_unmeasured``
+    says why not when no outage window holds a row of the run)."""
+    from .errors import SchulerError
+
     e = errors(nav_path, truth_path)
     result = statistics(e)
     if outages is not None:
-        result["outages"] = outage_drift(e, outages)
+        try:
+            result["outages"] = outage_drift(e, outages)
+        except SchulerError as error:
+            if error.arg != "outages":
+                raise
+            result["outages_unmeasured"] = str(error)  # no window with a row inside the run
     return result
 
 
@@ -163,6 +171,8 @@ def text(label: str, r: dict[str, Any]) -> list[str]:
         f"{100 * w['east']:.1f} %, down {100 * w['down']:.1f} %, heading "
         f"{100 * w['heading']:.1f} %"
     ]
+    if "outages_unmeasured" in r:
+        lines.append(f"{label}: no outage drift: {r['outages_unmeasured']}")
     o = r.get("outages")
     if o is not None:
         lines.append(

@@ -63,6 +63,16 @@ def _local_en(nav: NavigationData, lat0: float, lon0: float) -> tuple[np.ndarray
     return east, north
 
 
+def _plane(ax: Any, unit: str, title: str) -> None:
+    """The axes of a map-like plot: east and north in ``unit``, equal scales, a legend."""
+    ax.set_xlabel(f"east [{unit}]")
+    ax.set_ylabel(f"north [{unit}]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+
+
 def _extra_columns(columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The columns after the contract's ten (the navigation parameters, flags), by name."""
     names = list(columns)
@@ -135,12 +145,7 @@ def build(
     ax.plot(east / 1000, north / 1000, lw=1.2, label="navigation")
     ax.plot(east[0] / 1000, north[0] / 1000, "o", color="C2", label="start")
     ax.plot(east[-1] / 1000, north[-1] / 1000, "s", color="C3", label="end")
-    ax.set_xlabel("east [km]")
-    ax.set_ylabel("north [km]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("trajectory (local plane at the start)")
+    _plane(ax, "km", "trajectory (local plane at the start)")
     report.figures.append(Figure("trajectory", "Trajectory", _png(fig)))
 
     # Height, velocity and attitude against time.
