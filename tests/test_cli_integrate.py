@@ -201,6 +201,18 @@ def test_every_option_reaches_the_filter(drive, tmp_path):
     same = integrate(drive, "errors", "--errors", errors, "--lever-arm", LEVER_ARM)
     assert same["summary"]["final"] == run21["summary"]["final"]
 
+    # The IMU read options: the file's own format and axes give the same run, other axes not.
+    read = integrate(drive, "read", *base, "--format", "csv", "--axes", "FRD")
+    assert read["summary"]["final"] == run21["summary"]["final"]
+    flu = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--init",
+        drive / "truth.csv", "-o", drive / "flu.csv", "--json", *base, "--axes", "FLU",
+    )  # fmt: skip
+    assert (
+        flu.returncode != 0
+        or json.loads(flu.stdout)["summary"]["final"] != read["summary"]["final"]
+    )
+
 
 def test_init_sigmas_and_align_first(drive, tmp_path):
     """The [initial] table's one-sigmas reach the filter (the first row's sigmas are theirs,
