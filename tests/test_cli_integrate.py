@@ -19,6 +19,8 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
+from schuler.simulate import grade_model
+
 INITIAL = (
     "lat_deg = 30.528, lon_deg = 114.356, h = 22.0, v_ned = [0.0, 0.0, 0.0], heading_deg = 40.0"
 )
@@ -123,7 +125,8 @@ def test_outages_drift_within_the_predicted_envelope(drive):
     doc = integrate(drive, "outages", "--grade", "tactical", "--lever-arm", LEVER_ARM,
                     "--outages", OUTAGES, "--truth", drive / "truth.csv")  # fmt: skip
     summary, outages = doc["summary"], doc["evaluation"]["forward"]["outages"]
-    assert summary["gnss_in_outages"] == int(np.count_nonzero(in_outages(gnss_times(drive))))
+    # Positions and velocities: two measurements per fix left out.
+    assert summary["gnss_in_outages"] == 2 * int(np.count_nonzero(in_outages(gnss_times(drive))))
     assert [(w["start"], w["end"]) for w in outages["windows"]] == [(100, 130), (190, 220)]
     for w in outages["windows"]:
         assert w["rows"] >= 29
@@ -156,8 +159,8 @@ def test_outages_drift_within_the_predicted_envelope(drive):
 def test_every_option_reaches_the_filter(drive, tmp_path):
     """Each option changes what it should: the states (no scale-factor columns with 15), the
     aids (their kinds in the updates), the odometer and barometer files (their kinds), the row
-    rate, the GNSS time offset (the innovations' GNSS times), the lever arm (the position
-    innovations' NIS), the gate of the run configuration's [integration] table (more
+    rate, the GNSS time offset (the innovations' GNSS times), the lever arm (the solution's
+    height against the truth), the gate of the run configuration's [integration] table (more
     rejections), the errors TOML (the same run as its grade)."""
     base = ("--grade", "tactical", "--lever-arm", LEVER_ARM)
     run15 = integrate(drive, "s15", *base, "--states", "15")
@@ -186,9 +189,15 @@ def test_every_option_reaches_the_filter(drive, tmp_path):
     used = np.unique([float(r["t"]) for r in rows if r["kind"] == "gnss_position"])
     assert np.allclose(used, gnss_times(drive)[: len(used)] + 0.25)
 
-    wrong = integrate(drive, "no-lever", "--grade", "tactical")
-    nis = wrong["summary"]["updates"]["gnss_position"]["nis_per_dof"]
-    assert nis > 2.0 * run21["summary"]["updates"]["gnss_position"]["nis_per_dof"]
+    # Without the lever arm the solution follows the antenna, 1.2 m above the IMU: the down
+    # error against the truth (at the IMU) is -1.2 m on average; with it, about zero.
+    from schuler import _truth
+
+    integrate(drive, "no-lever", "--grade", "tactical")
+    down = np.mean(_truth.errors(drive / "no-lever.csv", drive / "truth.csv")["ned"][:, 2])
+    assert down == pytest.approx(-1.2, abs=0.4)
+    right = np.mean(_truth.errors(drive / "s21.csv", drive / "truth.csv")["ned"][:, 2])
+    assert abs(right) < 0.4
 
     config = tmp_path / "gate.toml"
     config.write_text("[integration]\ngate_probability = 0.5\n")
@@ -215,8 +224,8 @@ def test_every_option_reaches_the_filter(drive, tmp_path):
 
 
 def test_init_sigmas_and_align_first(drive, tmp_path):
-    """The [initial] table's one-sigmas reach the filter (the first row's sigmas are theirs,
-    grown by one propagation at most); --align-first starts from the alignment at rest."""
+    """The [initial] table's one-sigmas reach the filter (the run record's nine numbers);
+    --align-first starts from the alignment at rest, its heading sigma honest."""
     truth = columns(drive / "truth.csv")
     init = tmp_path / "init.toml"
     init.write_text(
@@ -236,7 +245,16 @@ def test_init_sigmas_and_align_first(drive, tmp_path):
     assert record["initial_sigma"]["north_m"] == 20.0
     assert record["initial_sigma"]["down_m"] == 30.0
     assert record["initial_sigma"]["phi_d_rad"] == pytest.approx(np.radians(3.0))
+    # And they reach the filter: its first row's north sigma is larger than from the 5 m
+    # default (the s21 run of the same files).
+    wide = columns(tmp_path / "sig.csv")["sigma_north_m"][0]
+    default = integrate(drive, "default-sigma", "--grade", "tactical", "--lever-arm", LEVER_ARM)
+    assert default["summary"]["rows"] > 0
+    assert wide > columns(drive / "default-sigma.csv")["sigma_north_m"][0]
 
+    # A tactical gyro's 10 deg/h bias cannot gyrocompass (the horizontal Earth rate here is
+    # 13 deg/h): the heading's one-sigma is widened by b_g / (omega_ie cos lat), it covers the
+    # alignment's actual error, and the command says to give the heading instead.
     aligned = run_cli(
         "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--align-first", "20",
         "--lat", truth["lat"][0], "--lon", truth["lon"][0], "--h", truth["h"][0],
@@ -244,13 +262,18 @@ def test_init_sigmas_and_align_first(drive, tmp_path):
         "--zupt", "--truth", drive / "truth.csv", "--json",
     )  # fmt: skip
     assert aligned.returncode == 0, aligned.stderr
-    doc = json.loads(aligned.stdout)
-    assert doc["evaluation"]["forward"]["horizontal_rms_m"] < 2.0
+    assert "cannot gyrocompass" in aligned.stderr and "--init" in aligned.stderr
     record = json.loads((tmp_path / "aligned.run.json").read_text())
-    assert record["alignment"]["t1"] == pytest.approx(truth["t"][0] + 20.0, abs=0.02)
-    assert record["initial_sigma"]["phi_d_rad"] == pytest.approx(
-        np.radians(record["alignment"]["heading_sigma_deg"])
-    )
+    alignment = record["alignment"]
+    assert alignment["t1"] == pytest.approx(truth["t"][0] + 20.0, abs=0.02)
+    assert record["initial_state"]["t"] == pytest.approx(alignment["t1"])
+    bias = grade_model("tactical")["gyro"]["bias"][0]
+    from_bias = bias / (7.292115e-5 * np.cos(np.radians(truth["lat"][0])))
+    sigma = record["initial_sigma"]["phi_d_rad"]
+    assert sigma == pytest.approx(np.hypot(np.radians(alignment["heading_sigma_deg"]), from_bias))
+    error = (alignment["heading_deg"] - truth["heading"][0] + 180.0) % 360.0 - 180.0
+    assert abs(np.radians(error)) < 3.0 * sigma
+    assert abs(error) > 3.0 * alignment["heading_sigma_deg"]  # the alignment's own: too small
 
 
 def _fails(*args: object) -> tuple[int, str]:

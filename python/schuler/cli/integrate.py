@@ -188,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
     run_config, initial = run_files(args)
     fmt, axes = args.format or run_config.input_format, args.axes or run_config.axes
     outputs = _outputs(args)
-    initial, sigma, alignment = _initial(args, run_config, initial, fmt, axes)
+    initial, sigma, alignment = _initial(args, run_config, initial, fmt, axes, errors)
     config = _filter_config(args, run_config)
     job: dict[str, Any] = {
         "imu": str(args.imu),
@@ -357,9 +357,11 @@ def _initial(
     initial: FloatArray | None,
     fmt: str,
     axes: str | None,
+    errors: dict[str, Any],
 ) -> tuple[FloatArray, list[float], dict[str, Any] | None]:
     """The initial state, its nine one-sigmas (N, E, D [m], NED velocity [m/s], phi N, E, D
-    [rad]) and the alignment's record (``--align-first``)."""
+    [rad]) and the alignment's record (``--align-first``; its sigmas widened by the sensor
+    biases of ``errors``, [`_alignment_sigma`][schuler.cli.integrate._alignment_sigma])."""
     from ..files import run_config as rc
     from ..files import run_record
     from .navigate import _align_first, _start
@@ -373,7 +375,7 @@ def _initial(
         with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):
             initial, alignment = _align_first(args, run_config, initial, fmt, axes)
         velocity = SIGMA_VELOCITY_AT_REST_MPS
-        attitude = tuple(alignment[f"{a}_sigma_deg"] for a in ("roll", "pitch", "heading"))
+        attitude = _alignment_sigma(alignment, errors, float(initial[1]))
     else:
         if any(v is not None for v in (args.lat, args.lon, args.h)):
             raise UsageError(
@@ -394,6 +396,37 @@ def _initial(
         heading,
     )
     return initial, sigma, alignment
+
+
+def _alignment_sigma(
+    alignment: dict[str, Any], errors: dict[str, Any], lat: float
+) -> tuple[float, float, float]:
+    """Roll, pitch, heading one-sigmas [deg] after a static alignment: the alignment's own
+    (the sensors' noise over the window) and, added in quadrature, what the sensors' constant
+    biases do to levelling and gyrocompassing, which the window cannot average out (Titterton
+    and Weston, section 10.3): a tilt of ``b_a / g`` and a heading error of ``b_g / (omega_ie
+    cos lat)``, with ``b_a``, ``b_g`` the one-sigma biases of the error model. A heading sigma
+    beyond 10 deg is warned about: such gyros cannot gyrocompass here."""
+    from ..earth import WGS84
+    from ..units import G0
+
+    accel = max(float(b) for b in errors["accel"]["bias"][:2])
+    gyro = max(float(b) for b in errors["gyro"]["bias"][:2])
+    tilt = math.degrees(accel / G0)
+    heading = math.degrees(gyro / (WGS84.omega_ie * max(math.cos(lat), 1e-6)))
+    roll, pitch, yaw = (
+        math.hypot(float(alignment[f"{a}_sigma_deg"]), bias)
+        for a, bias in (("roll", tilt), ("pitch", tilt), ("heading", heading))
+    )
+    if yaw > 10.0:
+        print(
+            f"schuler integrate: warning: gyros with a {math.degrees(gyro) * 3600:.3g} deg/h "
+            f"bias cannot gyrocompass at latitude {math.degrees(lat):.1f} deg: the aligned "
+            f"heading is uncertain by {yaw:.0f} deg (one sigma), too much for the filter to "
+            "linearise about; give the heading with --init (a TOML [initial] table)",
+            file=sys.stderr,
+        )
+    return roll, pitch, yaw
 
 
 def _sigmas(given: InitialSigma, default: InitialSigma, heading_deg: float) -> list[float]:
