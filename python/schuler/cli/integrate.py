@@ -482,7 +482,12 @@ def _summary_text(args: argparse.Namespace, summary: dict[str, Any], elapsed: fl
         f"{u['nis_per_dof']:.2f})"
         for kind, u in summary["updates"].items()
     )
-    outages = f" ({summary['gnss_in_outages']} left out in the outages)" if args.outages else ""
+    outages = (
+        f" ({summary['gnss_in_outages']} GNSS measurements, positions and velocities, left out "
+        "in the outages)"
+        if args.outages
+        else ""
+    )
     lines = [
         f"{args.imu}: {summary['samples']} samples in {elapsed:.2f} s; {summary['gnss_used']} "
         f"GNSS fixes used{outages}; {summary['rows']} rows written to {args.output}",
