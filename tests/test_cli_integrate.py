@@ -144,12 +144,13 @@ def test_outages_drift_within_the_predicted_envelope(drive):
     assert text.returncode == 0, text.stderr
     assert f"{outages['rms_horizontal_m']:.3f} m (predicted" in text.stdout
     assert "100..130 s: horizontal" in text.stdout
-    # The report of the integrated run: its four figures, the update counts and the errors.
+    # The report of the integrated run: its figures (the fixes on the trajectory), the update
+    # counts and the errors.
     page = drive / "outages-report.html"
     report = run_cli("report", drive / "outages.csv", "--truth", drive / "truth.csv", "-o", page)
     assert report.returncode == 0, report.stderr
     html = page.read_text()
-    for name in ("track-fixes", "filter-errors", "innovations", "sensors"):
+    for name in ("trajectory", "filter-errors", "innovations", "sensors"):
         assert (drive / f"outages-report-{name}.png").stat().st_size > 10_000, name
         assert f'id="{name}"' in html, name
     assert "updates: gnss_position" in html and "errors against the truth" in html

@@ -17,7 +17,6 @@ import numpy as np
 
 if TYPE_CHECKING:
     from .files import NavigationData
-    from .report import Report
 
 SENSOR_BLOCKS = (
     ("gyro_bias", "dph", "gyro bias [deg/h]"),
@@ -84,56 +83,49 @@ def _innovations(path: Path) -> dict[str, np.ndarray] | None:
     return out
 
 
-def add(
-    report: Report,
+def fixes(record: dict[str, Any] | None, t0: float, t1: float) -> tuple[np.ndarray, ...] | None:
+    """The GNSS fixes of an integrated run for the map: ``(lat, lon, left_out)`` [rad] from
+    the GNSS file of the run record (a contract CSV), ``left_out`` those inside the forced
+    outages; None when the record names no such file."""
+    record = record or {}
+    gnss = (record.get("gnss") or {}).get("path")
+    found = _fixes(gnss) if gnss else None
+    if found is None:
+        return None
+    inside = np.zeros(len(found), dtype=bool)
+    for a, b in outage_windows((record.get("filter") or {}).get("outages"), t0, t1):
+        inside |= (found[:, 0] >= a) & (found[:, 0] < b)
+    return found[:, 1], found[:, 2], inside
+
+
+def figures(
     nav_csv: Path,
     columns: dict[str, np.ndarray],
     nav: NavigationData,
     truth_csv: str | Path | None,
     record: dict[str, Any] | None,
-) -> None:
-    """Append the figures and summary rows of an integrated run to ``report``."""
+) -> tuple[list[tuple[str, str, Any]], list[tuple[str, str]]]:
+    """The figures of an integrated run, as ``(name, title, matplotlib figure)``, and its
+    summary rows: the update counts, the errors against the truth."""
     import matplotlib.pyplot as plt
 
     from . import _truth
-    from .report import Figure, _local_en, _plane, _png
 
     record = record or {}
     filter_config = record.get("filter") or {}
     windows = outage_windows(filter_config.get("outages"), float(nav.t[0]), float(nav.t[-1]))
     minutes = nav.t / 60
+    out: list[tuple[str, str, Any]] = []
+    rows: list[tuple[str, str]] = []
     summary = record.get("summary") or {}
     for kind, u in (summary.get("updates") or {}).items():
-        report.summary.append(
+        rows.append(
             (
                 f"updates: {kind}",
                 f"{u['accepted']} accepted, {u['rejected']} rejected, NIS per degree of "
                 f"freedom {u['nis_per_dof']:.2f}",
             )
         )
-
-    # The track with the fixes.
-    fig, ax = plt.subplots(figsize=(7, 6))
-    lat0, lon0 = float(nav.lat[0]), float(nav.lon[0])
-    east, north = _local_en(nav, lat0, lon0)
-    gnss = (record.get("gnss") or {}).get("path")
-    fixes = _fixes(gnss) if gnss else None
-    if fixes is not None:
-        from .files import NavigationData
-
-        zeros = np.zeros(len(fixes))
-        as_nav = NavigationData(fixes[:, 0], fixes[:, 1], fixes[:, 2], zeros, zeros, zeros,
-                                zeros, zeros)  # fmt: skip
-        fe, fn = _local_en(as_nav, lat0, lon0)
-        inside = np.zeros(len(fixes), dtype=bool)
-        for a, b in windows:
-            inside |= (fixes[:, 0] >= a) & (fixes[:, 0] < b)
-        ax.plot(fe[~inside], fn[~inside], ".", ms=3, color="0.5", label="GNSS fixes used")
-        if inside.any():
-            ax.plot(fe[inside], fn[inside], "x", ms=3, color="C3", label="left out (outages)")
-    ax.plot(east, north, lw=1.2, color="C0", label="solution")
-    _plane(ax, "m", "track and GNSS fixes (local plane at the start)")
-    report.figures.append(Figure("track-fixes", "Track and GNSS fixes", _png(fig)))
 
     # The errors against the truth inside the filter's envelopes.
     if truth_csv is not None:
@@ -152,11 +144,9 @@ def add(
         axes[0].set_title("errors against the truth; shaded: the filter's 3 sigma", fontsize=9)
         axes[-1].set_xlabel("time [min]")
         fig.tight_layout()
-        report.figures.append(
-            Figure("filter-errors", "Errors and the filter's envelopes", _png(fig))
-        )
+        out.append(("filter-errors", "Errors and the filter's envelopes", fig))
         stats = _truth.statistics(e)
-        report.summary.append(
+        rows.append(
             (
                 "errors against the truth",
                 f"horizontal RMS {stats['horizontal_rms_m']:.3f} m (max "
@@ -189,7 +179,7 @@ def add(
         axes[0].set_title("innovations (measured - predicted); x: rejected by the gate", fontsize=9)
         axes[-1].set_xlabel("time [min]")
         fig.tight_layout()
-        report.figures.append(Figure("innovations", "Innovations", _png(fig)))
+        out.append(("innovations", "Innovations", fig))
 
     # The sensor errors the filter estimated.
     blocks = [b for b in SENSOR_BLOCKS if f"{b[0]}_x_{b[1]}" in columns]
@@ -210,4 +200,5 @@ def add(
         axes[0].set_title("estimated sensor errors; shaded: one sigma", fontsize=9)
         axes[-1].set_xlabel("time [min]")
         fig.tight_layout()
-        report.figures.append(Figure("sensors", "Estimated sensor errors", _png(fig)))
+        out.append(("sensors", "Estimated sensor errors", fig))
+    return out, rows

@@ -17,6 +17,7 @@ NED, body FRD. Derivations: ``docs/derivations/integration.md`` and
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -306,3 +307,19 @@ def integrate(
         gnss_used=int(out["gnss_used"]),
         states=int(out["states"]),
     )
+
+
+def integrate_file(
+    job: dict[str, Any], progress: Callable[[int, int, int | None], None] | None = None
+) -> dict[str, Any]:
+    """The file job of ``schuler integrate`` (``_core.integrate_file``, the Rust pipeline): the
+    IMU file block by block through the filter with the GNSS (and odometer, barometer) file,
+    into the navigation CSV with one-sigmas, the innovations CSV and, with ``job["smooth"]``,
+    the smoothed CSV; memory flat in the IMU file's length. ``job`` is the dict of
+    ``_core.integrate_file`` (``imu``, ``output``, ``gnss``, ``initial``, ``initial_sigma``,
+    ``errors``, ``config``, ...: ``docs/integration.md`` and the command's module say what
+    each is); ``progress(rows, bytes_read, file_bytes)`` is called per block. Returns the run's
+    summary (samples, rows, GNSS fixes used and left out, updates per kind, warnings, final
+    state, sensor estimates). Bad input raises [`SchulerError`][schuler.errors.SchulerError]
+    naming the file and line, or the job's key."""
+    return dict(_core.integrate_file(job, progress))

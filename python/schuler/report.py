@@ -142,6 +142,18 @@ def build(
     if truth is not None:
         te, tn = _local_en(truth, float(nav.lat[0]), float(nav.lon[0]))
         ax.plot(te / 1000, tn / 1000, color="0.6", lw=3, label="truth")
+    from . import _report_integration
+
+    integrated = _report_integration.is_integrated(columns)
+    fixes = _report_integration.fixes(record, nav.t[0], nav.t[-1]) if integrated else None
+    if fixes is not None:  # an integrated run's GNSS fixes, used and left out
+        lat, lon, out = fixes
+        r_m, r_n = (float(x) for x in earth.radii(float(nav.lat[0])))
+        fe = (lon - nav.lon[0]) * r_n * math.cos(nav.lat[0]) / 1000
+        fn = (lat - nav.lat[0]) * r_m / 1000
+        ax.plot(fe[~out], fn[~out], ".", ms=3, color="0.5", label="GNSS fixes")
+        if out.any():
+            ax.plot(fe[out], fn[out], "x", ms=3, color="C3", label="fixes left out (outages)")
     ax.plot(east / 1000, north / 1000, lw=1.2, label="navigation")
     ax.plot(east[0] / 1000, north[0] / 1000, "o", color="C2", label="start")
     ax.plot(east[-1] / 1000, north[-1] / 1000, "s", color="C3", label="end")
@@ -172,10 +184,10 @@ def build(
 
     if truth is not None:
         report.figures.append(_errors_figure(nav, truth, grade, truth_csv, report))
-    from . import _report_integration
-
-    if _report_integration.is_integrated(columns):
-        _report_integration.add(report, nav_csv, columns, nav, truth_csv, record)
+    if integrated:
+        made, lines = _report_integration.figures(nav_csv, columns, nav, truth_csv, record)
+        report.summary += lines
+        report.figures += [Figure(name, title, _png(fig)) for name, title, fig in made]
 
     extra = _extra_columns(columns)
     shown = [

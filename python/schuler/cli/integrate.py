@@ -1,8 +1,8 @@
 """``schuler integrate``: an IMU file and a GNSS file through the loosely coupled GNSS/INS filter
 into a navigation file with one-sigmas, an innovations file and the run record (the work is
-``_core.integrate_file``, the Rust pipeline; ``--align-first`` is
-[`schuler.align.from_file`][schuler.align.from_file] on the head of the file, ``--truth`` the
-evaluation of `schuler._truth`)."""
+[`schuler.integrate.integrate_file`][schuler.integrate.integrate_file], the Rust pipeline;
+``--align-first`` is [`schuler.align.from_file`][schuler.align.from_file] on the head of the
+file, ``--truth`` the evaluation of `schuler._truth`)."""
 
 from __future__ import annotations
 
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
     """Integrate, evaluate against the truth, write the run record, print."""
     from dataclasses import asdict
 
-    from .. import _core, _truth
+    from .. import _truth, integrate
     from ..files import json_ready, run_record
     from ._progress import Progress
 
@@ -228,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
     size = Path(args.imu).stat().st_size if Path(args.imu).exists() else 1
     began = time.perf_counter()
     with Progress("integrate", size, quiet=args.quiet) as bar:
-        summary = dict(_core.integrate_file(job, lambda rows, done, total: bar.update(done, total)))
+        summary = integrate.integrate_file(job, lambda rows, done, total: bar.update(done, total))
     elapsed = time.perf_counter() - began
     for warning in summary["warnings"]:
         print(f"schuler integrate: warning: {warning}", file=sys.stderr)
