@@ -457,6 +457,7 @@ def integrated_montecarlo_run(
 ) -> dict[str, Any]: ...
 def integrated_consistency(
     t: _A, nees: _A, innovations: list[_A], t_first: float = 0.0
+) -> dict[str, Any]: ...
 
 # The integrate file job (crates/schuler-py/src/integration/file.rs). Job keys: imu, gnss,
 # output (paths); smoothed_output (with smooth=True only), innovations_output, odometer, baro
