@@ -253,8 +253,7 @@ pub fn outage_drift_py<'py>(
     d.set_item("rms_vertical", measured.rms_vertical)?;
     if let Some(sigma) = sigma_ned {
         let sigmas = vectors("sigma_ned", &sigma)?;
-        let predicted =
-            outage_drift_predicted(&windows, t, &sigmas).map_err(|e| to_py(py, &e))?;
+        let predicted = outage_drift_predicted(&windows, t, &sigmas).map_err(|e| to_py(py, &e))?;
         d.set_item("predicted_horizontal", column(|o| o.horizontal, &predicted))?;
         d.set_item("predicted_vertical", column(|o| o.vertical, &predicted))?;
         d.set_item("predicted_rms_horizontal", predicted.rms_horizontal)?;
