@@ -92,6 +92,8 @@ __all__ = [
     "write_table_csv",
     "integrate",
     "integrate_file",
+    "integrated_montecarlo_run",
+    "integrated_consistency",
     "inertial_frame_alignment",
     "fine_alignment",
     "known_answer_test",
