@@ -388,3 +388,20 @@ def test_outages_outside_the_run_are_said_not_measured(drive, tmp_path):
     assert "outages" not in r and "no outage window" in r["outages_unmeasured"]
     assert r["horizontal_max_m"] < 1e-6
     assert any("no outage drift" in line for line in _truth.text("forward", r))
+
+
+def test_a_truth_of_another_run_is_refused(drive, tmp_path):
+    """A truth whose times cover no row of the solution (another run's, another clock): an
+    error naming the file and asking, not statistics of nothing."""
+    from schuler import _truth
+    from schuler.errors import SchulerError
+
+    t = columns(drive / "truth.csv")
+    later = tmp_path / "later.csv"
+    data = np.column_stack([t[k] for k in list(t)[:10]])
+    data[:, 0] += 10_000.0
+    np.savetxt(later, data, delimiter=",", header=",".join(list(t)[:10]), comments="",
+               fmt="%.17g")  # fmt: skip
+    integrate(drive, "for-truth", "--grade", "tactical", "--lever-arm", LEVER_ARM)
+    with pytest.raises(SchulerError, match="is it the truth of this run"):
+        _truth.errors(drive / "for-truth.csv", later)
