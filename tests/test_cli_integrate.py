@@ -304,6 +304,21 @@ def test_user_errors_say_what_to_do(drive, tmp_path):
     assert code == 2 and "--align-first" in err, err
     code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "no-such", "-o", out)
     assert code == 2 and "--grade" in err, err
+    # The run files: an unknown [integration] field, a zero initial sigma.
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[integration]\ngate = 0.9\n")
+    code, err = _fails(imu, "--gnss", gnss, "--init", truth, "--grade", "tactical", "--config",
+                       bad, "-o", out)  # fmt: skip
+    assert code == 2 and "'gate'" in err and "gate_probability" in err, err
+    t = columns(truth)
+    init = tmp_path / "zero.toml"
+    init.write_text(
+        f"[initial]\nt = 0.0\nlat_deg = {t['lat'][0]}\nlon_deg = {t['lon'][0]}\nh = 22.0\n"
+        "v_ned = [0.0, 0.0, 0.0]\nroll_deg = 0.0\npitch_deg = 0.0\nheading_deg = 40.0\n"
+        "sigma_position_m = [0.0, 1.0, 1.0]\n"
+    )
+    code, err = _fails(imu, "--gnss", gnss, "--init", init, "--grade", "tactical", "-o", out)
+    assert code == 2 and "sigma_position_m" in err and "positive" in err, err
     # A GNSS file without sigma columns needs --gnss-sigma: the pipeline says so, with the line.
     g = columns(gnss)
     bare = tmp_path / "bare.csv"

@@ -366,7 +366,10 @@ def _initial(
     from ..files import run_record
     from .navigate import _align_first, _start
 
-    given = rc.load_initial_sigma(args.init) if args.init else run_config.initial_sigma
+    try:
+        given = rc.load_initial_sigma(args.init) if args.init else run_config.initial_sigma
+    except rc.ConfigError as error:
+        raise UsageError(str(error)) from None
     alignment = None
     if args.align_first is not None:
         import contextlib
