@@ -79,6 +79,12 @@ pub struct IntegratorConfig {
     /// \[rad\]) and the instrument errors: `Q` and the initial sigmas of the bias and scale
     /// states (bias and instability together).
     pub spec: ErrorSpec,
+    /// A full initial covariance of `φ` (NED \[rad²\]), the gyro bias and the accelerometer
+    /// bias states (body, SI), in this order, in place of the diagonal of `spec.attitude` and
+    /// of `spec`'s biases with their instability: the static alignment's
+    /// ([`super::init::StaticStart::covariance`]), whose attitude is correlated with the
+    /// biases it could not observe at rest.
+    pub initial_attitude_bias_covariance: Option<SMatrix<f64, 9, 9>>,
     /// The initial installation estimates (lever arms, time offset, odometer scale factor;
     /// the biases and scale factors come from the navigator's compensation).
     pub sensors: SensorEstimates,
@@ -100,13 +106,14 @@ pub struct IntegratorConfig {
 }
 
 impl IntegratorConfig {
-    /// The core 15 states with `spec`, WGS-84, propagation every second, a gate of 0.9999,
-    /// lags up to 0.5 s, no installation states.
+    /// The core 15 states with `spec` (a diagonal initial covariance), WGS-84, propagation
+    /// every second, a gate of 0.9999, lags up to 0.5 s, no installation states.
     pub fn new(spec: ErrorSpec) -> Self {
         IntegratorConfig {
             layout: StateLayout::core(),
             model: ErrorModel::default(),
             spec,
+            initial_attitude_bias_covariance: None,
             sensors: SensorEstimates::default(),
             sigma_gnss_lever_arm: 0.0,
             sigma_time_offset: 0.0,
@@ -172,14 +179,16 @@ where
 {
     /// A navigator from `initial` with `nav_config` and `compensation`, and the filter of
     /// `config` (`N` must be `config.layout.dim()`), handing its epochs to `sink`. The
-    /// initial covariance is diagonal, from the one-sigmas of `config`.
+    /// initial covariance is diagonal, from the one-sigmas of `config`, but for the attitude
+    /// and bias states when `config` gives their covariance.
     ///
     /// # Errors
     /// Those of [`Navigator::new`] and [`Process::new`]; [`Error::Invalid`] naming
     /// `"mechanization"` unless the geographic or the wander-azimuth frame,
     /// `"propagation_interval"` or `"max_lag"` unless positive and finite, and those of
     /// [`Gate::new`]; [`Error::NonFinite`] or [`Error::Invalid`] naming the one-sigma that is
-    /// not finite or negative.
+    /// not finite or negative; [`Error::Invalid`] naming `"initial_attitude_bias_covariance"`
+    /// unless finite, symmetric and positive semi-definite.
     pub fn with_sink(
         initial: NavState,
         nav_config: NavConfig,
@@ -481,15 +490,17 @@ fn initial_covariance<const N: usize>(
     };
     put("position", POSITION, spec.position.component_div(&d).abs())?;
     put("velocity", VELOCITY, spec.velocity)?;
-    put("attitude", ATTITUDE, spec.attitude)?;
     let (g, a) = (&spec.imu.gyro, &spec.imu.accel);
-    let hypot = |x: &Vector3<f64>, y: &Vector3<f64>| x.zip_map(y, f64::hypot);
-    put("gyro.bias", GYRO_BIAS, hypot(&g.bias, &g.bias_instability))?;
-    put(
-        "accel.bias",
-        ACCEL_BIAS,
-        hypot(&a.bias, &a.bias_instability),
-    )?;
+    if config.initial_attitude_bias_covariance.is_none() {
+        let hypot = |x: &Vector3<f64>, y: &Vector3<f64>| x.zip_map(y, f64::hypot);
+        put("attitude", ATTITUDE, spec.attitude)?;
+        put("gyro.bias", GYRO_BIAS, hypot(&g.bias, &g.bias_instability))?;
+        put(
+            "accel.bias",
+            ACCEL_BIAS,
+            hypot(&a.bias, &a.bias_instability),
+        )?;
+    }
     let l = &config.layout;
     for (block, arg, sigma) in [
         (Block::GyroScale, "gyro.scale_factor", g.scale_factor),
@@ -509,6 +520,12 @@ fn initial_covariance<const N: usize>(
             put(arg, at, sigma)?;
         }
     }
+    if let Some(c) = &config.initial_attitude_bias_covariance {
+        // φ, gyro bias, accelerometer bias are contiguous states.
+        const { assert!(GYRO_BIAS == ATTITUDE + 3 && ACCEL_BIAS == ATTITUDE + 6) };
+        p.fixed_view_mut::<9, 9>(ATTITUDE, ATTITUDE)
+            .copy_from(&check_covariance("initial_attitude_bias_covariance", c)?);
+    }
     for (block, arg, sigma) in [
         (
             Block::TimeOffset,
@@ -527,6 +544,25 @@ fn initial_covariance<const N: usize>(
         }
     }
     Ok(p)
+}
+
+/// `c` if finite, symmetric (to 1e-9 of its largest element) and positive semi-definite.
+fn check_covariance(arg: &'static str, c: &SMatrix<f64, 9, 9>) -> Result<SMatrix<f64, 9, 9>> {
+    crate::error::check_all_finite(arg, c.iter())?;
+    let scale = c.amax();
+    if (c - c.transpose()).amax() > 1e-9 * scale {
+        return Err(Error::invalid(arg, "a covariance must be symmetric"));
+    }
+    let smallest = c.symmetric_eigenvalues().min();
+    if smallest < -1e-12 * scale {
+        return Err(Error::invalid(
+            arg,
+            format!(
+                "a covariance must be positive semi-definite (an eigenvalue is {smallest:.3e})"
+            ),
+        ));
+    }
+    Ok((c + c.transpose()) * 0.5)
 }
 
 fn check_sigma(arg: &'static str, sigma: f64) -> Result<f64> {
