@@ -20,7 +20,7 @@ import pytest
 
 from schuler import earth, rotation
 from schuler.errors import SchulerError, ShapeError
-from schuler.integrate import KINDS, integrate
+from schuler.integrate import KINDS, Integrator, integrate
 from schuler.profile import parse_profile
 from schuler.simulate import gnss_model, grade_model, simulate
 
@@ -317,6 +317,55 @@ def test_rows_at_a_fixed_interval_cover_the_outages(runs):
     )
     assert np.all(share > 0.95), share
     assert m < 0.5 * f
+
+
+def test_streaming_equals_the_batch_call_whatever_the_cut(sim):
+    """The streaming `Integrator`, fed the same increments in uneven blocks and the fixes in
+    chunks ahead of the samples, gives the batch call's rows and innovations exactly; its state
+    and covariance are readable between blocks (the covariance symmetric, its vertical position
+    sigma the last row's when the block ends on a row); a fix out of time order is refused."""
+    batch = run_filter(sim, output_interval=0.5)
+    g = sim.gnss
+    stream = Integrator(
+        perturbed_initial(sim, 3),
+        initial_sigma=INITIAL_SIGMA,
+        errors="tactical",
+        sample_interval=float(np.mean(np.diff(sim.t))),
+        lever_arm=LEVER_ARM,
+        zupt=True,
+        output_interval=0.5,
+    )
+    rows, innovations, checked = [], [], 0
+    cuts = [0, 1, 7, 1000, 1001, 4567, 12000, len(sim.t)]
+    fix_at = 0
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        # The fixes up to a little after the block's end, queued before it.
+        upto = int(np.searchsorted(g["t"], sim.t[b - 1] + 3.0))
+        if upto > fix_at:
+            stream.add_gnss(g["t"][fix_at:upto], g["llh"][fix_at:upto],
+                            g["sigma_position"][fix_at:upto], g["v_n"][fix_at:upto],
+                            g["sigma_velocity"][fix_at:upto])  # fmt: skip
+            fix_at = upto
+        est, inn = stream.push(sim.t[a:b], sim.measured["dtheta_meas"][a:b],
+                               sim.measured["dv_meas"][a:b])  # fmt: skip
+        rows.append(np.column_stack([est.nav.t, est.sigma_position, est.gyro_bias]))
+        innovations.append(np.column_stack([inn.t, inn.nis]))
+        p = stream.covariance
+        assert p.shape == (21, 21) and np.allclose(p, p.T)
+        if len(est) and est.nav.t[-1] == stream.state[0]:
+            assert np.sqrt(p[2, 2]) == pytest.approx(est.sigma_position[-1, 2], rel=1e-12)
+            checked += 1
+    f = batch.forward
+    expected = np.column_stack([f.nav.t, f.sigma_position, f.gyro_bias])
+    assert np.array_equal(np.vstack(rows), expected)
+    i = batch.innovations
+    assert np.array_equal(np.vstack(innovations), np.column_stack([i.t, i.nis]))
+    assert stream.state[0] == pytest.approx(sim.t[-1], abs=0.011)  # updates of 2 samples
+    assert stream.counts()["accepted"] == batch.accepted
+    assert checked >= 1
+    with pytest.raises(SchulerError) as err:
+        stream.add_gnss(g["t"][:2], g["llh"][:2], g["sigma_position"][:2])
+    assert err.value.arg == "t" and err.value.index == 0
 
 
 def test_fifteen_states_have_no_scale_factors(sim):

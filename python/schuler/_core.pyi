@@ -85,6 +85,7 @@ __all__ = [
     "nav_parameters",
     "parameter_columns",
     "NavigatorCore",
+    "IntegratorCore",
     "navigate_file",
     "file_columns",
     "imu_file_info",
@@ -460,6 +461,29 @@ def integrated_montecarlo_run(
 def integrated_consistency(
     t: _A, nees: _A, innovations: list[_A], t_first: float = 0.0
 ) -> dict[str, Any]: ...
+
+class IntegratorCore:
+    # a PyO3 `#[new]`: the arguments go to __new__
+    def __new__(
+        cls,
+        initial: list[float],
+        initial_sigma: list[float],
+        errors: dict[str, Any],
+        sample_interval: float,
+        config: dict[str, Any] | None = None,
+        lever_arm: list[float] | None = None,
+        nav_config: dict[str, object] | None = None,
+        calibration: dict[str, object] | None = None,
+    ) -> IntegratorCore: ...
+    def add_gnss(
+        self, t: _A, llh: _A, sigma: _A, v_n: _A | None = None, sigma_v_n: _A | None = None
+    ) -> None: ...
+    def push(self, t: _A, dtheta: _A, dv: _A) -> dict[str, Any]: ...
+    def state(self) -> list[float]: ...
+    def covariance(self) -> _A: ...
+    def counts(self) -> tuple[int, int, int]: ...
+    @property
+    def states(self) -> int: ...
 
 # The integrate file job (crates/schuler-py/src/integration/file.rs). Job keys: imu, gnss,
 # output (paths); smoothed_output (with smooth=True only), innovations_output, odometer, baro

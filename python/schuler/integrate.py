@@ -176,6 +176,42 @@ def _vector(value: ArrayLike, arg: str, k: int) -> list[float]:
     return [float(x) for x in a]
 
 
+def _filter_options(
+    states: int,
+    zupt: bool,
+    nhc: bool,
+    gate_probability: float,
+    propagation_interval: float,
+    max_lag: float,
+    rest_window: float,
+    zupt_sigma: float,
+    zaru_sigma: float | None,
+    nhc_sigma: float,
+    aid_interval: float,
+    output_interval: float | None,
+    outages: str | None,
+) -> dict[str, Any]:
+    """The core's config dict of the filter's options (``integrate``'s keywords)."""
+    options: dict[str, Any] = {
+        "states": int(states),
+        "propagation_interval": float(propagation_interval),
+        "gate_probability": float(gate_probability),
+        "max_lag": float(max_lag),
+        "zupt": bool(zupt),
+        "rest_window": float(rest_window),
+        "zupt_sigma": float(zupt_sigma),
+        "zaru_sigma": None if zaru_sigma is None else float(zaru_sigma),
+        "nhc": bool(nhc),
+        "nhc_sigma": float(nhc_sigma),
+        "aid_interval": float(aid_interval),
+    }
+    if output_interval is not None:
+        options["output_interval"] = float(output_interval)
+    if outages is not None:
+        options["outages"] = str(outages)
+    return options
+
+
 def integrate(
     t: ArrayLike,
     dtheta: ArrayLike,
@@ -250,23 +286,10 @@ def integrate(
     t_rows = _rows(np.asarray(t, np.float64).reshape(-1), "t", 1)
     gnss_t_rows = _rows(np.asarray(gnss_t, np.float64).reshape(-1), "gnss_t", 1)
     m = gnss_t_rows.shape[0]
-    options: dict[str, Any] = {
-        "states": int(states),
-        "propagation_interval": float(propagation_interval),
-        "gate_probability": float(gate_probability),
-        "max_lag": float(max_lag),
-        "zupt": bool(zupt),
-        "rest_window": float(rest_window),
-        "zupt_sigma": float(zupt_sigma),
-        "zaru_sigma": None if zaru_sigma is None else float(zaru_sigma),
-        "nhc": bool(nhc),
-        "nhc_sigma": float(nhc_sigma),
-        "aid_interval": float(aid_interval),
-    }
-    if output_interval is not None:
-        options["output_interval"] = float(output_interval)
-    if outages is not None:
-        options["outages"] = str(outages)
+    options = _filter_options(
+        states, zupt, nhc, gate_probability, propagation_interval, max_lag, rest_window,
+        zupt_sigma, zaru_sigma, nhc_sigma, aid_interval, output_interval, outages,
+    )  # fmt: skip
     out = _core.integrate(
         t_rows,
         _rows(dtheta, "dtheta", 3),
@@ -289,15 +312,7 @@ def integrate(
     smoothed = None
     if smooth:
         smoothed = Estimates.from_core(*(out[f"smoothed_{k}"] for k in keys))
-    rows = out["innovations"]
-    innovations = Innovations(
-        t=rows[:, 0],
-        kind=rows[:, 1].astype(np.int64),
-        innovation=rows[:, 2:5],
-        nis=rows[:, 5],
-        dof=rows[:, 6].astype(np.int64),
-        rejected=rows[:, 7] == 0.0,
-    )
+    innovations = _innovations(out["innovations"])
     return Integration(
         forward=Estimates.from_core(*(out[k] for k in keys)),
         smoothed=smoothed,
@@ -323,3 +338,120 @@ def integrate_file(
     state, sensor estimates). Bad input raises [`SchulerError`][schuler.errors.SchulerError]
     naming the file and line, or the job's key."""
     return dict(_core.integrate_file(job, progress))
+
+
+def _innovations(rows: FloatArray) -> Innovations:
+    return Innovations(
+        t=rows[:, 0],
+        kind=rows[:, 1].astype(np.int64),
+        innovation=rows[:, 2:5],
+        nis=rows[:, 5],
+        dof=rows[:, 6].astype(np.int64),
+        rejected=rows[:, 7] == 0.0,
+    )
+
+
+class Integrator:
+    """The filter of [`integrate`][schuler.integrate.integrate], streaming: push blocks of IMU
+    increments as they come, queue the GNSS fixes as they come, read the state and the
+    covariance at any time. The numbers equal ``integrate``'s on the same rows, whatever the
+    cut (``tests/test_integrate.py``); nothing loops per sample in Python.
+
+    ``initial``, ``initial_sigma``, ``errors``, ``lever_arm`` and the filter's keywords are
+    ``integrate``'s; ``sample_interval`` [s] is the IMU's nominal sampling interval (the rest
+    detector's windows and the default zero-rate sigma)."""
+
+    def __init__(
+        self,
+        initial: ArrayLike,
+        *,
+        initial_sigma: ArrayLike,
+        errors: str | Path | dict[str, Any],
+        sample_interval: float,
+        lever_arm: ArrayLike = (0.0, 0.0, 0.0),
+        states: int = 21,
+        zupt: bool = False,
+        nhc: bool = False,
+        gate_probability: float = 0.9999,
+        propagation_interval: float = 1.0,
+        max_lag: float = 0.5,
+        rest_window: float = 1.0,
+        zupt_sigma: float = 0.01,
+        zaru_sigma: float | None = None,
+        nhc_sigma: float = 0.05,
+        aid_interval: float = 1.0,
+        output_interval: float | None = None,
+        outages: str | None = None,
+        config: Config | None = None,
+        calibration: Calibration | None = None,
+    ) -> None:
+        options = _filter_options(
+            states, zupt, nhc, gate_probability, propagation_interval, max_lag, rest_window,
+            zupt_sigma, zaru_sigma, nhc_sigma, aid_interval, output_interval, outages,
+        )  # fmt: skip
+        self._core = _core.IntegratorCore(
+            _vector(initial, "initial", 11),
+            _vector(initial_sigma, "initial_sigma", 9),
+            _errors(errors),
+            float(sample_interval),
+            options,
+            _vector(lever_arm, "lever_arm", 3),
+            (config or Config()).to_core(),
+            calibration.to_core() if calibration is not None else None,
+        )
+
+    def add_gnss(
+        self,
+        t: ArrayLike,
+        llh: ArrayLike,
+        sigma: ArrayLike,
+        v_n: ArrayLike | None = None,
+        sigma_v_n: ArrayLike | None = None,
+    ) -> None:
+        """Queue GNSS fixes of the antenna (as ``integrate``'s ``gnss_*``: ``t`` [s], ``llh``
+        (rad, rad, m), NED one-sigmas [m], optional NED velocities and their one-sigmas
+        [m/s]); times increase across calls. Each is applied when the pushed samples reach
+        it."""
+        t_rows = _rows(np.asarray(t, np.float64).reshape(-1), "t", 1)
+        m = t_rows.shape[0]
+        self._core.add_gnss(
+            t_rows,
+            _rows(llh, "llh", 3),
+            _rows(sigma, "sigma", 3, m),
+            None if v_n is None else _rows(v_n, "v_n", 3),
+            None if sigma_v_n is None else _rows(sigma_v_n, "sigma_v_n", 3, m),
+        )
+
+    def push(self, t: ArrayLike, dtheta: ArrayLike, dv: ArrayLike) -> tuple[Estimates, Innovations]:
+        """Push a block of increments ``dtheta`` [rad], ``dv`` [m/s] ``(n, 3)`` stamped ``t``
+        ``(n,)`` [s]; returns the rows it produced (as ``integrate``'s ``forward``) and its
+        updates' innovations."""
+        out = self._core.push(
+            _rows(np.asarray(t, np.float64).reshape(-1), "t", 1),
+            _rows(dtheta, "dtheta", 3),
+            _rows(dv, "dv", 3),
+        )
+        keys = ("state", "sigma", "sensors", "sensor_sigma")
+        return Estimates.from_core(*(out[k] for k in keys)), _innovations(out["innovations"])
+
+    @property
+    def state(self) -> FloatArray:
+        """The best estimate now: ``(t, lat, lon, h, v_n, v_e, v_d, q_nb)`` (radians, SI)."""
+        return np.asarray(self._core.state(), dtype=np.float64)
+
+    @property
+    def covariance(self) -> FloatArray:
+        """The error state's covariance now, ``(N, N)``: ``dL, dlambda`` [rad], ``dh`` [m],
+        ``dv`` [m/s], ``phi`` [rad], gyro bias [rad/s], accel bias [m/s^2], then (21 states)
+        the gyro and accelerometer scale factors."""
+        return np.asarray(self._core.covariance(), dtype=np.float64)
+
+    @property
+    def states(self) -> int:
+        """Number of filter states (15 or 21)."""
+        return int(self._core.states)
+
+    def counts(self) -> dict[str, int]:
+        """Updates accepted and rejected so far, GNSS fixes still queued."""
+        accepted, rejected, queued = self._core.counts()
+        return {"accepted": accepted, "rejected": rejected, "queued": queued}

@@ -30,6 +30,7 @@ mod file;
 mod inputs;
 mod montecarlo;
 mod run;
+mod streaming;
 
 use inputs::Inputs;
 use run::{solve, Setup};
@@ -258,6 +259,7 @@ pub fn integrate<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
     montecarlo::register(m)?;
+    m.add_class::<streaming::IntegratorCore>()?;
     m.add_function(wrap_pyfunction!(file::integrate_file, m)?)?;
     Ok(())
 }
