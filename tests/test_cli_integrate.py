@@ -420,3 +420,36 @@ def test_a_truth_of_another_run_is_refused(drive, tmp_path):
     integrate(drive, "for-truth", "--grade", "tactical", "--lever-arm", LEVER_ARM)
     with pytest.raises(SchulerError, match="is it the truth of this run"):
         _truth.errors(drive / "for-truth.csv", later)
+
+
+def test_in_motion_start_without_an_initial_state(drive, tmp_path):
+    """``--in-motion``: no initial state given; the start comes on the first leg once the GNSS
+    speed passes 5 m/s (the drive accelerates from 30 s at 1.5 m/s², so after about 33.3 s), and
+    the solution from there beats the fix noise against the exact truth. On a vehicle that never
+    moves the command fails and says what to give instead."""
+    out = tmp_path / "moving.csv"
+    result = run_cli(
+        "integrate", drive / "imu.csv", "--gnss", drive / "gnss.csv", "--in-motion",
+        "--grade", "tactical", "--lever-arm", LEVER_ARM, "--truth", drive / "truth.csv",
+        "-o", out, "--json",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(result.stdout)
+    start = doc["summary"]["in_motion"]
+    print(start, doc["evaluation"]["forward"]["horizontal_rms_m"])
+    assert 33.0 < start["t"] < 45.0
+    assert max(start["sigma_attitude_deg"]) < 5.0
+    assert columns(out)["t"][0] > start["t"]
+    assert doc["evaluation"]["forward"]["horizontal_rms_m"] < 1.0
+    # A vehicle that stands: its first 30 s only.
+    still = tmp_path / "still-imu.csv"
+    lines = (drive / "imu.csv").read_text().splitlines()
+    head = [line for line in lines if line.startswith("#") or not line[:1].isdigit()]
+    body = [line for line in lines if line[:1].isdigit() and float(line.split(",")[0]) < 29.0]
+    still.write_text("\n".join(head + body) + "\n")
+    result = run_cli(
+        "integrate", still, "--gnss", drive / "gnss.csv", "--in-motion", "--grade", "tactical",
+        "-o", tmp_path / "still.csv",
+    )  # fmt: skip
+    assert result.returncode != 0
+    assert "never moved" in result.stderr and "--init" in result.stderr, result.stderr

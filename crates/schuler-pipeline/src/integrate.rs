@@ -10,6 +10,7 @@ use schuler::analysis::outages::Outages;
 use schuler::integration::integrator::EpochSink;
 use schuler::integration::session::{sensor_rows, Counts};
 use schuler::integration::smoother::SmootherEpoch;
+use schuler::integration::start::Started;
 use schuler::integration::{Aids, Block, Integrator, IntegratorConfig, Rows, Session, SliceSource};
 use schuler::navigation::{Compensation, NavConfig, NavState, RateModel, Sample};
 use schuler_io::{GnssReadOptions, ImuFormat, ImuKind, ImuReader, NavWriter, ReadOptions, Warning};
@@ -20,6 +21,7 @@ use crate::integrate_output::{
     UPDATED_COLUMN,
 };
 use crate::integrate_smooth::smooth_to_csv;
+use crate::integrate_start::{self, InMotion};
 use crate::navigate::open_imu;
 use crate::records::RowFile;
 use crate::stage::{ImuInput, Increments};
@@ -88,6 +90,10 @@ pub struct IntegrateJob {
     pub compensation: Compensation,
     /// Samples per block (at least 1).
     pub block_rows: usize,
+    /// Start in motion ([`InMotion`]): the initial state and its one-sigmas from the head of
+    /// the IMU file and the GNSS velocities, in place of `initial` and the filter's position,
+    /// velocity and attitude sigmas.
+    pub in_motion: Option<InMotion>,
 }
 
 impl IntegrateJob {
@@ -124,6 +130,7 @@ impl IntegrateJob {
             nav_config: NavConfig::default(),
             compensation: Compensation::none(),
             block_rows: DEFAULT_BLOCK_ROWS,
+            in_motion: None,
         }
     }
 }
@@ -161,6 +168,8 @@ pub struct IntegrateSummary {
     /// What to look at: the readers' warnings, GNSS outside the IMU's span, no fix used, an
     /// NIS that contradicts the fixes' sigmas.
     pub warnings: Vec<String>,
+    /// With [`IntegrateJob::in_motion`], what the start found.
+    pub in_motion: Option<Started>,
 }
 
 /// Run the `integrate` job: the loosely coupled filter
@@ -232,13 +241,24 @@ fn run<const N: usize>(
         inputs::barometer(path, job.baro_sigma, &mut measurements)?;
     }
     measurements.sort();
-    let (reader, initial) = open_imu(&job.imu, &job.read, &job.compensation, job.initial)?;
+    let found = match &job.in_motion {
+        Some(settings) => Some(integrate_start::find(job, &measurements, settings)?),
+        None => None,
+    };
+    let (filter, start) = match &found {
+        Some(f) => (
+            integrate_start::started_filter(&job.filter, f),
+            Some(f.state),
+        ),
+        None => (job.filter, job.initial),
+    };
+    let (reader, initial) = open_imu(&job.imu, &job.read, &job.compensation, start)?;
     let mut nominal = None;
     let started = Instant::now();
     let (forward, nominal, store) = match &job.smoothed_output {
         None => {
             let integ: Integrator<N> =
-                Integrator::new(initial, job.nav_config, job.compensation, &job.filter)
+                Integrator::new(initial, job.nav_config, job.compensation, &filter)
                     .map_err(PipelineError::Setup)?;
             (
                 forward(
@@ -267,7 +287,7 @@ fn run<const N: usize>(
                 })
             };
             let integ =
-                Integrator::with_sink(initial, job.nav_config, job.compensation, &job.filter, sink)
+                Integrator::with_sink(initial, job.nav_config, job.compensation, &filter, sink)
                     .map_err(PipelineError::Setup)?;
             let run = forward(
                 job,
@@ -286,6 +306,7 @@ fn run<const N: usize>(
     };
     let forward_seconds = started.elapsed().as_secs_f64();
     let mut summary = forward.summary;
+    summary.in_motion = found;
     summary.forward_seconds = forward_seconds;
     if let (Some(path), Some(nominal), Some(store)) = (&job.smoothed_output, nominal, store) {
         let started = Instant::now();
@@ -479,6 +500,7 @@ fn forward<const N: usize, S: EpochSink<N>>(
             format: reader.format(),
             kind,
             warnings: Vec::new(),
+            in_motion: None,
         },
         imu_warnings,
         span: (initial.t, t_last),

@@ -134,6 +134,7 @@ mod integrate;
 mod integrate_inputs;
 mod integrate_output;
 mod integrate_smooth;
+mod integrate_start;
 mod navigate;
 mod records;
 mod series;
@@ -153,6 +154,7 @@ pub use integrate::{
 };
 pub use integrate_inputs::GnssSigma;
 pub use integrate_output::{integrate_columns, INNOVATION_COLUMNS, SIGMA_COLUMNS, UPDATED_COLUMN};
+pub use integrate_start::InMotion;
 pub use navigate::{navigate_file, rate_model_named, NavigateJob, Progress, DEFAULT_BLOCK_ROWS};
 pub use series::{Aiding, AltitudeSeries, EsgSeries, SpinAxes};
 pub use summary::{kind_name, RunSummary};

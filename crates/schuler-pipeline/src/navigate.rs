@@ -91,6 +91,23 @@ pub fn rate_model_named(name: &str) -> Result<RateModel, PipelineError> {
     }
 }
 
+/// The reader of the IMU file at `path` as `read` says, the pulse quanta stored in
+/// `compensation`'s calibration overriding the file's.
+pub(crate) fn imu_reader(
+    path: &Path,
+    read: &ReadOptions,
+    compensation: &Compensation,
+) -> Result<ImuReader, PipelineError> {
+    let mut options = *read;
+    // The calibration's stored scale factors turn a counts CSV's counts into increments
+    // (seed eq 20); they override the file's comment (PSINS files keep their own header's).
+    let stored = compensation.calibration();
+    let (gyro, accel) = (stored.gyro_quantum, stored.accel_quantum);
+    options.gyro_quantum = gyro.map(Into::into).or(options.gyro_quantum);
+    options.accel_quantum = accel.map(Into::into).or(options.accel_quantum);
+    Ok(ImuReader::open(path, &options)?)
+}
+
 /// The IMU file at `path` opened with `read` (pulse quanta stored in the compensation's
 /// calibration override the options': they are the instrument's) and the initial state:
 /// `initial`, or the file header's (PSINS files carry one).
@@ -100,14 +117,7 @@ pub(crate) fn open_imu(
     compensation: &Compensation,
     initial: Option<NavState>,
 ) -> Result<(ImuReader, NavState), PipelineError> {
-    let mut options = *read;
-    // The calibration's stored scale factors turn a counts CSV's counts into increments
-    // (seed eq 20); they override the file's comment (PSINS files keep their own header's).
-    let stored = compensation.calibration();
-    let (gyro, accel) = (stored.gyro_quantum, stored.accel_quantum);
-    options.gyro_quantum = gyro.map(Into::into).or(options.gyro_quantum);
-    options.accel_quantum = accel.map(Into::into).or(options.accel_quantum);
-    let reader = ImuReader::open(path, &options)?;
+    let reader = imu_reader(path, read, compensation)?;
     let initial = match (initial, reader.initial()) {
         (Some(s), _) => s,
         (None, Some(row)) => state_of_row(row),

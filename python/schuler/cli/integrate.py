@@ -85,6 +85,18 @@ def add_parser(sub: Subcommands) -> None:
         "there; the attitude's one-sigmas are the alignment's, the velocity's "
         f"{_triple(SIGMA_VELOCITY_AT_REST_MPS)} m/s (at rest), unless [initial] gives them",
     )
+    add(
+        "--in-motion",
+        type=float,
+        nargs="?",
+        const=5.0,
+        default=None,
+        metavar="MIN_SPEED",
+        help="instead of --init or --align-first, for IMUs that cannot gyrocompass (MEMS): start "
+        "once the GNSS speed reaches MIN_SPEED m/s (default 5) on a straight stretch: level from "
+        "the accelerometers, heading from the GNSS velocity, position and velocity from the fix, "
+        "their one-sigmas from what was found; the GNSS file needs velocities",
+    )
     add("--align-method", default="coarse", help="coarse (default), inertial or fine")
     add("--lat", type=float, default=None, help="with --align-first: [deg]")
     add("--lon", type=float, default=None, help="with --align-first: [deg]")
@@ -188,7 +200,18 @@ def run(args: argparse.Namespace) -> int:
     run_config, initial = run_files(args)
     fmt, axes = args.format or run_config.input_format, args.axes or run_config.axes
     outputs = _outputs(args)
-    initial, sigma, alignment = _initial(args, run_config, initial, fmt, axes, errors)
+    if args.in_motion is not None:
+        if args.init is not None or args.align_first is not None:
+            raise UsageError("--in-motion starts without --init or --align-first: give one of them")
+        # The start's own state and one-sigmas replace these (the biases' come from the errors).
+        sigma = [
+            *SIGMA_POSITION_M,
+            *SIGMA_VELOCITY_MPS,
+            *(math.radians(a) for a in SIGMA_ATTITUDE_DEG),
+        ]
+        initial, alignment = None, None
+    else:
+        initial, sigma, alignment = _initial(args, run_config, initial, fmt, axes, errors)
     config = _filter_config(args, run_config)
     job: dict[str, Any] = {
         "imu": str(args.imu),
@@ -208,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
         "gnss_time_offset": float(args.gnss_time_offset),
         "odometer_sigma": _aid_sigma(args.odometer_sigma, run_config, "odometer_sigma"),
         "baro_sigma": _aid_sigma(args.baro_sigma, run_config, "baro_sigma"),
-        "initial": [float(x) for x in initial],
+        "initial": None if initial is None else [float(x) for x in initial],
         "initial_sigma": sigma,
         "errors": errors,
         "lever_arm": [float(x) for x in args.lever_arm],
@@ -218,6 +241,8 @@ def run(args: argparse.Namespace) -> int:
         "smooth": bool(args.smooth),
         "block_rows": 65536,
     }
+    if args.in_motion is not None:
+        job["in_motion"] = {"min_speed": float(args.in_motion)}
     log.info(
         "integrate: %d states, errors %s, lever arm %s m, filter %s",
         config["states"],
@@ -251,8 +276,9 @@ def run(args: argparse.Namespace) -> int:
             "baro": args.baro,
             "baro_sigma": job["baro_sigma"],
         },
-        initial_state=run_record.state_record(initial),
-        initial_sigma=dict(zip(_SIGMA_NAMES, sigma, strict=True)),
+        initial_state=None if initial is None else run_record.state_record(initial),
+        initial_sigma=None if initial is None else dict(zip(_SIGMA_NAMES, sigma, strict=True)),
+        in_motion=summary.get("in_motion"),
         alignment=alignment,
         errors=errors_source,
         lever_arm=job["lever_arm"],
@@ -496,6 +522,13 @@ def _summary_text(args: argparse.Namespace, summary: dict[str, Any], elapsed: fl
         f"GNSS fixes used{outages}; {summary['rows']} rows written to {args.output}",
         f"updates: {updates or 'none'}",
     ]
+    start = summary.get("in_motion")
+    if start is not None:
+        roll, pitch, heading = start["sigma_attitude_deg"]
+        lines.append(
+            f"started in motion at {start['t']:g} s: attitude one-sigmas (phi N, E, D) "
+            f"{roll:.2f}, {pitch:.2f}, {heading:.2f} deg"
+        )
     final = summary["final"]
     lines.append(
         f"final: t {final[0]:g} s, lat {math.degrees(final[1]):.7f} lon "

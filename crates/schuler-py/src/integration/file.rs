@@ -12,7 +12,7 @@ use schuler::integration::session::KINDS;
 use schuler::integration::{IntegratorConfig, Measurement};
 use schuler::navigation::NavConfig;
 use schuler_pipeline::{
-    integrate_file as run, GnssSigma, IntegrateJob, IntegrateSummary, DEFAULT_BLOCK_ROWS,
+    integrate_file as run, GnssSigma, InMotion, IntegrateJob, IntegrateSummary, DEFAULT_BLOCK_ROWS,
 };
 
 use super::{options, Options};
@@ -25,7 +25,7 @@ use crate::navigation::{
 use crate::pipeline::run_job;
 
 /// Keys of the job dict.
-const JOB_KEYS: [&str; 21] = [
+const JOB_KEYS: [&str; 22] = [
     "imu",
     "output",
     "gnss",
@@ -47,6 +47,7 @@ const JOB_KEYS: [&str; 21] = [
     "calibration",
     "smooth",
     "block_rows",
+    "in_motion",
 ];
 
 /// The value of a key the job must have.
@@ -156,6 +157,23 @@ fn job_from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<IntegrateJob
     job.nav_config = nav_config;
     job.compensation = compensation_from_dict(py, calibration.as_ref())?;
     job.block_rows = get(d, "block_rows")?.unwrap_or(DEFAULT_BLOCK_ROWS);
+    job.in_motion = match sub_dict(d, "in_motion")? {
+        None => None,
+        Some(m) => {
+            unknown_keys(
+                py,
+                "in_motion",
+                &m,
+                &["min_speed", "max_rate", "sigma_slip"],
+            )?;
+            let default = InMotion::default();
+            Some(InMotion {
+                min_speed: get(&m, "min_speed")?.unwrap_or(default.min_speed),
+                max_rate: get(&m, "max_rate")?.unwrap_or(default.max_rate),
+                sigma_slip: get(&m, "sigma_slip")?.unwrap_or(default.sigma_slip),
+            })
+        }
+    };
     Ok(job)
 }
 
@@ -188,6 +206,23 @@ fn summary_dict<'py>(py: Python<'py>, s: &IntegrateSummary) -> PyResult<Bound<'p
     seconds.set_item("smooth", s.smooth_seconds)?;
     d.set_item("seconds", seconds)?;
     d.set_item("states", s.states)?;
+    if let Some(m) = &s.in_motion {
+        let start = PyDict::new(py);
+        start.set_item("t", m.state.t)?;
+        let sigma = m
+            .p_attitude
+            .diagonal()
+            .map(|v| v.max(0.0).sqrt().to_degrees());
+        start.set_item(
+            "sigma_attitude_deg",
+            sigma.iter().copied().collect::<Vec<f64>>(),
+        )?;
+        start.set_item(
+            "sigma_position_m",
+            m.sigma_position.iter().copied().collect::<Vec<f64>>(),
+        )?;
+        d.set_item("in_motion", start)?;
+    }
     Ok(d)
 }
 
@@ -204,14 +239,18 @@ fn summary_dict<'py>(py: Python<'py>, s: &IntegrateSummary) -> PyResult<Bound<'p
 /// numbers, required: north, east, down \[m\], velocity \[m/s\], `φ` \[rad\]); `errors` (a
 /// sensor-model dict, required); `lever_arm` (3 numbers, body FRD, IMU to antenna \[m\]);
 /// `config` (as `integrate`'s: `states`, `zupt`, `nhc`, `output_interval`, `outages`, ...);
-/// `nav_config`, `calibration` (the navigator's dicts); `smooth` (bool); `block_rows`.
+/// `nav_config`, `calibration` (the navigator's dicts); `smooth` (bool); `block_rows`;
+/// `in_motion` (a dict of `min_speed` \[m/s\], `max_rate` \[rad/s\], `sigma_slip` \[rad\],
+/// each optional: start from the head of the IMU file and the GNSS velocities, in place of
+/// `initial` and the position, velocity and attitude one-sigmas; `schuler_pipeline::InMotion`).
 /// `progress(rows, bytes, total_bytes)` is called after every block.
 ///
 /// Returns `samples`, `rows`, `gnss_used`, `gnss_in_outages`, `updates` (`{kind: {accepted,
 /// rejected, nis_per_dof}}`, kinds by `Measurement::NAMES`), `warnings` (list of str),
 /// `final` (11 numbers), `sensors` and `sensor_sigma` (12: gyro bias \[rad/s\], accel bias
 /// \[m/s²\], gyro and accel scale factors; NaN sigmas for states the filter lacks),
-/// `seconds` (`{forward, smooth}`, smooth None without the smoother), `states`.
+/// `seconds` (`{forward, smooth}`, smooth None without the smoother), `states`; with
+/// `in_motion`, `in_motion` (`{t, sigma_attitude_deg, sigma_position_m}`: where it started).
 #[pyfunction]
 #[pyo3(signature = (job, progress=None))]
 pub fn integrate_file<'py>(
