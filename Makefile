@@ -59,12 +59,15 @@ $(VENV)/.bench-installed: requirements-bench.txt $(VENV)/.dev-installed
 	touch $@
 
 # The core's and the readers' benches, then the side-by-side tables of bench/README.md
-# (written to target/bench-results.md and target/bench-integration.md).
+# (written to target/bench-results.md, target/bench-integration.md and
+# target/bench-integrate-process.md).
 bench: build $(VENV)/.bench-installed
 	cargo bench -p schuler
 	cargo bench -p schuler-io
+	cargo bench -p schuler-pipeline
 	$(PY) bench/compare.py
 	$(PY) bench/integration_peers.py --markdown target/bench-integration.md
+	$(PY) bench/integrate_process.py --markdown target/bench-integrate-process.md
 
 # The documentation site (mkdocs, --strict: a warning fails) with the Python API from the
 # docstrings, and rustdoc (warnings as errors) copied to site/rust/. Output: site/index.html.
