@@ -120,6 +120,28 @@ pub(crate) fn options(
     })
 }
 
+/// The filter's config (the errors, the initial one-sigmas, the known lever arm), its options
+/// and the navigator's config: what the batch call and the streaming filter both start from.
+pub(crate) fn setup(
+    py: Python<'_>,
+    errors: &Bound<'_, PyDict>,
+    initial_sigma: [f64; 9],
+    config: Option<&Bound<'_, PyDict>>,
+    lever_arm: Option<[f64; 3]>,
+    nav_config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(IntegratorConfig, Options, NavConfig)> {
+    let mut filter = IntegratorConfig::new(spec(errors, initial_sigma)?);
+    let options = options(py, config, &mut filter)?;
+    if let Some(l) = lever_arm {
+        filter.sensors.gnss_lever_arm = Vector3::from(l);
+    }
+    let nav = match nav_config {
+        Some(d) => config_from_dict(py, d)?,
+        None => NavConfig::default(),
+    };
+    Ok((filter, options, nav))
+}
+
 fn array<'py, const K: usize>(
     py: Python<'py>,
     rows: &[[f64; K]],
@@ -178,20 +200,16 @@ pub fn integrate<'py>(
     calibration: Option<&Bound<'py, PyDict>>,
     smooth: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut filter_config = IntegratorConfig::new(spec(errors, initial_sigma)?);
-    let Options {
-        states,
-        aids,
-        rows: output_rows,
-        outages,
-    } = options(py, config, &mut filter_config)?;
-    if let Some(l) = lever_arm {
-        filter_config.sensors.gnss_lever_arm = Vector3::from(l);
-    }
-    let nav_config = match nav_config {
-        Some(d) => config_from_dict(py, d)?,
-        None => NavConfig::default(),
-    };
+    let (
+        filter_config,
+        Options {
+            states,
+            aids,
+            rows: output_rows,
+            outages,
+        },
+        nav_config,
+    ) = setup(py, errors, initial_sigma, config, lever_arm, nav_config)?;
     let gnss_v_n = match (gnss_v_n.as_ref(), gnss_sigma_v_n.as_ref()) {
         (Some(v), Some(s)) => Some((
             rows::<3>(py, "gnss_v_n", v)?,

@@ -9,20 +9,15 @@ use nalgebra::{DMatrix, Vector3};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use schuler::integration::{
-    Integrator, IntegratorConfig, Measurement, MeasurementSource, Session, Timed,
-};
-use schuler::navigation::{NavConfig, Sample};
+use schuler::integration::{Integrator, Measurement, MeasurementSource, Session, Timed};
+use schuler::navigation::Sample;
 use schuler::Error;
 
 use super::run::Output;
-use super::{array, options, Options};
-use crate::analysis::spec;
+use super::{array, setup, Options};
 use crate::convert::rows;
 use crate::errors::to_py;
-use crate::navigation::{
-    compensation_from_dict, config_from_dict, state_from_array, state_to_array,
-};
+use crate::navigation::{compensation_from_dict, state_from_array, state_to_array};
 
 /// The measurements given and not yet applied, in time order.
 #[derive(Debug, Default)]
@@ -90,20 +85,16 @@ impl IntegratorCore {
         nav_config: Option<&Bound<'_, PyDict>>,
         calibration: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let mut filter = IntegratorConfig::new(spec(errors, initial_sigma)?);
-        let Options {
-            states,
-            aids,
-            rows: output_rows,
-            outages,
-        } = options(py, config, &mut filter)?;
-        if let Some(l) = lever_arm {
-            filter.sensors.gnss_lever_arm = Vector3::from(l);
-        }
-        let nav = match nav_config {
-            Some(d) => config_from_dict(py, d)?,
-            None => NavConfig::default(),
-        };
+        let (
+            filter,
+            Options {
+                states,
+                aids,
+                rows: output_rows,
+                outages,
+            },
+            nav,
+        ) = setup(py, errors, initial_sigma, config, lever_arm, nav_config)?;
         let compensation = compensation_from_dict(py, calibration)?;
         let start = state_from_array(initial);
         let make = || -> Result<Sessions, Error> {
