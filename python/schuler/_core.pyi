@@ -462,8 +462,9 @@ def integrated_consistency(
     t: _A, nees: _A, innovations: list[_A], t_first: float = 0.0
 ) -> dict[str, Any]: ...
 
+@final
 class IntegratorCore:
-    # a PyO3 `#[new]`: the arguments go to __new__
+    # a PyO3 `#[new]`: the arguments go to __new__ (pyclasses cannot be subclassed: final)
     def __new__(
         cls,
         initial: list[float],
