@@ -3,13 +3,11 @@
 //! covariance read at any time. The numbers equal the batch call's on the same rows, whatever
 //! the cut (the same session, the same measurement order).
 
-use std::collections::VecDeque;
-
 use nalgebra::{DMatrix, Vector3};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use schuler::integration::{Integrator, Measurement, MeasurementSource, Session, Timed};
+use schuler::integration::{Integrator, Measurement, QueueSource, Session, Timed};
 use schuler::navigation::Sample;
 use schuler::Error;
 
@@ -18,20 +16,6 @@ use super::{array, setup, Options};
 use crate::convert::rows;
 use crate::errors::to_py;
 use crate::navigation::{compensation_from_dict, state_from_array, state_to_array};
-
-/// The measurements given and not yet applied, in time order.
-#[derive(Debug, Default)]
-struct Queue(VecDeque<Timed>);
-
-impl MeasurementSource for Queue {
-    fn next_due(&mut self, t: f64) -> Option<Timed> {
-        if self.0.front()?.measurement.t() <= t {
-            self.0.pop_front()
-        } else {
-            None
-        }
-    }
-}
 
 /// The session with its number of states (boxed: 13 and 20 kB).
 enum Sessions {
@@ -43,7 +27,7 @@ enum Sessions {
 #[pyclass(module = "schuler._core")]
 pub struct IntegratorCore {
     session: Sessions,
-    queue: Queue,
+    queue: QueueSource,
     /// Rows of the GNSS fixes given so far (for the errors).
     fixes: usize,
     last_fix: f64,
@@ -51,7 +35,7 @@ pub struct IntegratorCore {
 
 fn push_all<const N: usize>(
     session: &mut Session<N>,
-    queue: &mut Queue,
+    queue: &mut QueueSource,
     t: &[[f64; 1]],
     dtheta: &[[f64; 3]],
     dv: &[[f64; 3]],
@@ -117,7 +101,7 @@ impl IntegratorCore {
         };
         Ok(IntegratorCore {
             session: make().map_err(|e| to_py(py, &e))?,
-            queue: Queue::default(),
+            queue: QueueSource::default(),
             fixes: 0,
             last_fix: f64::NEG_INFINITY,
         })
@@ -214,7 +198,7 @@ impl IntegratorCore {
                 });
             }
         }
-        self.queue.0.extend(items);
+        self.queue.extend(items);
         self.fixes += m;
         self.last_fix = last;
         Ok(())
@@ -299,7 +283,7 @@ impl IntegratorCore {
                 s.integrator().filter().rejected(),
             ),
         };
-        (f.0, f.1, self.queue.0.len())
+        (f.0, f.1, self.queue.len())
     }
 
     /// The number of states (15 or 21).

@@ -23,6 +23,8 @@
 //! * [`smoother`]: the Rauch-Tung-Striebel backward pass;
 //! * [`montecarlo`]: the Monte Carlo of the integrated system (NEES, whiteness of the
 //!   innovations) on the project's Monte Carlo machinery;
+//! * [`sources`]: where a session takes its measurements from ([`SliceSource`] over a sorted
+//!   recording, [`QueueSource`] filled as they arrive);
 //! * [`session`]: [`Session`], one run over a stream: the integrator, the rest detector, the
 //!   aids' schedule, outage windows and the measurements merged in time, with rows at the
 //!   updates or at a fixed interval (what the bindings and the pipeline run).
@@ -40,6 +42,7 @@ pub mod process;
 pub mod rest;
 pub mod session;
 pub mod smoother;
+pub mod sources;
 pub mod start;
 pub mod states;
 
@@ -47,5 +50,6 @@ pub use chi_square::{chi_square_cdf, chi_square_quantile};
 pub use filter::{Filter, Gate, UpdateOutcome};
 pub use integrator::{Integrator, IntegratorConfig};
 pub use measurements::{Linearized, Measurement};
-pub use session::{Aids, MeasurementSource, Rows, Session, SessionOutput, SliceSource, Timed};
+pub use session::{Aids, Rows, Session, SessionOutput};
+pub use sources::{MeasurementSource, QueueSource, SliceSource, Timed};
 pub use states::{Block, Estimate, SensorEstimates, StateLayout};

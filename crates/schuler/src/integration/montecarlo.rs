@@ -24,15 +24,14 @@
 //! estimate (misalignment, g-sensitivity) measures what leaving them out costs, and the NEES
 //! says so (above its interval).
 
-use std::collections::VecDeque;
-
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use super::chi_square::chi_square_quantile;
 use super::filter::UpdateOutcome;
 use super::integrator::{Integrator, IntegratorConfig};
 use super::measurements::Measurement;
-use super::session::{Aids, MeasurementSource, Row, Rows, Session, SessionOutput, Timed};
+use super::session::{Aids, Row, Rows, Session, SessionOutput};
+use super::sources::{QueueSource, Timed};
 use super::states::ned_scale;
 use crate::analysis::montecarlo::{draw, drawn_start, navigation_error, parallel_runs};
 use crate::analysis::outages::{outage_drift, outage_drift_predicted, OutageMetric, Outages};
@@ -204,20 +203,6 @@ pub fn gnss_seed(seed: u64, run: u64) -> u64 {
     Rng::stream(seed, GNSS_STREAM.wrapping_add(run)).next_u64()
 }
 
-/// The measurements made so far and not yet applied, in time order.
-#[derive(Debug, Default)]
-struct Queue(VecDeque<Timed>);
-
-impl MeasurementSource for Queue {
-    fn next_due(&mut self, t: f64) -> Option<Timed> {
-        if self.0.front()?.measurement.t() <= t {
-            self.0.pop_front()
-        } else {
-            None
-        }
-    }
-}
-
 /// The run's record, the truth of the sample being pushed at hand.
 struct Recorder<'a> {
     run: &'a mut IntegratedRun,
@@ -273,8 +258,8 @@ impl<const N: usize> SessionOutput<N> for Recorder<'_> {
 }
 
 /// The fix of `fix` as measurements (the velocity when the receiver gives it).
-fn push_fix(queue: &mut Queue, fix: &GnssFix, velocity: bool, row: usize) {
-    queue.0.push_back(Timed {
+fn push_fix(queue: &mut QueueSource, fix: &GnssFix, velocity: bool, row: usize) {
+    queue.push(Timed {
         measurement: Measurement::GnssPosition {
             t: fix.t,
             lat: fix.lat,
@@ -286,7 +271,7 @@ fn push_fix(queue: &mut Queue, fix: &GnssFix, velocity: bool, row: usize) {
         row,
     });
     if velocity {
-        queue.0.push_back(Timed {
+        queue.push(Timed {
             measurement: Measurement::GnssVelocity {
                 t: fix.t,
                 v_n: fix.v_n,
@@ -334,7 +319,7 @@ pub fn run_integrated<const N: usize>(
     )?;
     let mut session = Session::new(integ, mc.aids, Rows::Every(mc.row_interval), None, dt)?;
     let (mut record, mut t) = (IntegratedRun::default(), Vec::new());
-    let mut queue = Queue::default();
+    let mut queue = QueueSource::default();
     let mut fixes = 0;
     for (exact, truth) in samples {
         let rate = if mc.gnss.lever_arm_b == Vector3::zeros() {

@@ -20,6 +20,7 @@ use super::filter::UpdateOutcome;
 use super::integrator::{EpochSink, Integrator};
 use super::measurements::Measurement;
 use super::rest::{RestConfig, RestDetector};
+use super::sources::{MeasurementSource, Timed};
 use super::states::{ned_scale, Block, Estimate, StateLayout, ACCEL_BIAS, ATTITUDE, GYRO_BIAS};
 use crate::analysis::outages::Outages;
 use crate::earth::{normal_gravity, WGS84};
@@ -76,51 +77,6 @@ pub enum Rows {
     /// At the first navigator update at or after each multiple of the interval \[s\] after
     /// the initial time (`t0 + dt`, `t0 + 2 dt`, ...), updates or not.
     Every(f64),
-}
-
-/// A measurement with where it came from, for the errors and the innovations.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Timed {
-    /// The measurement.
-    pub measurement: Measurement,
-    /// The input it came from (an argument name or a file's role: `"gnss"`, `"odometer"`).
-    pub source: &'static str,
-    /// Its row in that input (or the file line), for the errors.
-    pub row: usize,
-}
-
-/// The measurements of a run in time order.
-pub trait MeasurementSource {
-    /// The next measurement at or before `t` \[s\], in time order; `None` when the next one
-    /// is later (or there is none).
-    fn next_due(&mut self, t: f64) -> Option<Timed>;
-}
-
-/// A [`MeasurementSource`] over a slice sorted by time.
-#[derive(Debug, Clone)]
-pub struct SliceSource<'a> {
-    items: &'a [Timed],
-    next: usize,
-}
-
-impl<'a> SliceSource<'a> {
-    /// The measurements of `items` (sorted by time) at or after `t0` \[s\] (those at the
-    /// initial time are applied at the first update, within its lag).
-    pub fn new(items: &'a [Timed], t0: f64) -> Self {
-        let next = items.partition_point(|m| m.measurement.t() < t0);
-        SliceSource { items, next }
-    }
-}
-
-impl MeasurementSource for SliceSource<'_> {
-    fn next_due(&mut self, t: f64) -> Option<Timed> {
-        let m = self.items.get(self.next)?;
-        if m.measurement.t() > t {
-            return None;
-        }
-        self.next += 1;
-        Some(*m)
-    }
 }
 
 /// One output row: the state after the updates of its time (or without any), its
@@ -556,27 +512,6 @@ fn named(source: &'static str, row: usize, e: &Error) -> Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn slice_source_gives_what_is_due_in_order() {
-        let at = |t: f64, row: usize| Timed {
-            measurement: Measurement::Height {
-                t,
-                h: 0.0,
-                sigma: 1.0,
-            },
-            source: "baro",
-            row,
-        };
-        let items = [at(0.5, 0), at(1.0, 1), at(1.0, 2), at(2.5, 3)];
-        let mut s = SliceSource::new(&items, 0.7);
-        assert!(s.next_due(0.9).is_none());
-        assert_eq!(s.next_due(1.0).map(|m| m.row), Some(1));
-        assert_eq!(s.next_due(1.0).map(|m| m.row), Some(2));
-        assert!(s.next_due(2.4).is_none());
-        assert_eq!(s.next_due(9.0).map(|m| m.row), Some(3));
-        assert!(s.next_due(9.0).is_none());
-    }
 
     #[test]
     fn counts_nis_per_dof() {
